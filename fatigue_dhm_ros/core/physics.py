@@ -28,6 +28,7 @@ docs/control-params.md.
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import daqp
@@ -140,34 +141,18 @@ class Physics:
         self._corner_force = np.zeros((len(self._corner_ids), 3))
         self._wrench_acc = np.zeros((2, 6))
         self._cone_cache: dict[int, tuple] = {}
-        self._corner_pos = np.zeros((len(self._corner_ids), 3))
+        nc8, k_foot = len(self._corner_ids), len(names.FOOT_CORNERS)
+        # corner positions/offsets (world, m) as (foot, corner, xyz) views of (8, 3) buffers
+        self._corner_pos = np.zeros((nc8, 3))
+        self._corner_off = np.zeros((nc8, 3))
+        self._corner_pos3 = self._corner_pos.reshape(2, k_foot, 3)
+        self._corner_off3 = self._corner_off.reshape(2, k_foot, 3)
         self._sole_pos = np.zeros((2, 3))
-        self._corner_off = np.zeros((len(self._corner_ids), 3))
-        self._umask = np.triu(np.ones((m.nv, m.nv)))
-        self._U = np.zeros((m.nv, m.nv))
-        self._Jfoot = np.zeros((2, 6, m.nv))
-        # corner map: rows (corner, xyz), columns (foot twist: v, ω) per foot; the identity
-        # blocks are fixed, the −[r]× blocks are refreshed from the corner offsets
-        nc8 = len(self._corner_ids)
-        self._Ct = np.zeros((3 * nc8, 12))
-        idx, src, sign = [], [], []
-        for i in range(nc8):
-            foot = int(self._corner_foot[i])
-            for a_ in range(3):
-                self._Ct[3 * i + a_, 6 * foot + a_] = 1.0
-            # −[r]× = [[0, rz, −ry], [−rz, 0, rx], [ry, −rx, 0]]
-            for row, col, comp, sg in ((0, 1, 2, 1), (0, 2, 1, -1), (1, 0, 2, -1),
-                                       (1, 2, 0, 1), (2, 0, 1, 1), (2, 1, 0, -1)):
-                idx.append((3 * i + row) * 12 + 6 * foot + 3 + col)
-                src.append(3 * i + comp)
-                sign.append(sg)
-        self._ct_idx, self._ct_src = np.array(idx), np.array(src)
-        self._ct_sign = np.array(sign, dtype=float)
+        self._sole_rot = np.zeros((2, 3, 3))
+        self._lower = np.tril(np.ones((m.nv, m.nv), dtype=bool), -1)
+        self._Jfoot = np.zeros((12, m.nv))     # both sole Jacobians, LOCAL_WORLD_ALIGNED
+        self._Ct, self._ct_idx, self._ct_src, self._ct_sign = self._corner_map_template()
         self._rows_cache: dict[bytes, np.ndarray] = {}
-        self._foot_corners = [np.nonzero(self._corner_foot == f)[0] for f in (0, 1)]
-        # contiguous corner ranges as slices (views instead of fancy indexing per substep)
-        self._foot_corners = [slice(int(c[0]), int(c[-1]) + 1) if np.array_equal(c, np.arange(c[0], c[-1] + 1))
-                              else c for c in self._foot_corners]
         # corner offsets in their sole frame (the corners are welded to the sole's body)
         pin.framesForwardKinematics(m, self.data, q0)
         self._corner_local = np.zeros((len(self._corner_ids), 3))
@@ -177,6 +162,7 @@ class Physics:
                 raise ValueError(f"corner frame {m.frames[c].name} is not on the body of its sole frame")
             oMs = self.data.oMf[sid]
             self._corner_local[i] = oMs.rotation.T @ (self.data.oMf[c].translation - oMs.translation)
+        self._corner_local3 = self._corner_local.reshape(2, k_foot, 3)
         self._wrenches = np.zeros((2, 6))
         self._ext_now = np.zeros((len(self.external_bodies), 6))
 
@@ -249,15 +235,15 @@ class Physics:
         tau36 = np.asarray(tau36, dtype=float).reshape(-1)
         if tau36.shape != (len(names.COORDINATES),) or not np.isfinite(tau36).all():
             raise ValueError(f"tau must be {len(names.COORDINATES)} finite numbers, got shape {tau36.shape}")
-        self._tau_gen[:] = 0.0
-        self._tau_gen[self._vidx] = tau36
+        self._tau_gen[self._vidx] = tau36          # the base rows stay 0 (unactuated)
         self._wrench_acc[:] = 0.0
         # zero-order hold over the step: the wrench of state k (published on
         # /dhm/external_wrench and known to the controllers) acts during step k
         ext = self.schedule.wrenches(self.t)
         for _ in range(self.cfg.substeps):
-            tau = self._tau_gen.copy()
+            tau = self._tau_gen                    # read only by the substeps
             if self.cfg.joint_damping > 0.0:
+                tau = tau.copy()
                 tau[self._vidx] -= self.cfg.joint_damping * self.v[self._vidx]
             if self.cfg.contact_model == "point":
                 self._substep_point(tau, ext)
@@ -282,69 +268,113 @@ class Physics:
                 out += J.T @ w
         return out
 
-    def _substep_point(self, tau, ext) -> None:
-        m, d, h = self.model, self.data, self.h
-        q, v = self.q, self.v
-        pin.computeJointJacobians(m, d, q)       # forward kinematics + joint Jacobians
-        pin.nonLinearEffects(m, d, q, v)
-        U = np.multiply(pin.computeMinverse(m, d, q), self._umask, out=self._U)  # upper part
-        Minv = U + U.T
-        Minv.ravel()[::m.nv + 1] *= 0.5              # (ravel: a view; .flat is slow)
-        rhs = tau - d.nle + self._external_generalized(ext)
-        v_free = v + h * (Minv @ rhs)
+    def _corner_map_template(self):
+        """The (24, 12) map from the two foot twists (LOCAL_WORLD_ALIGNED at the sole
+        origins: v, ω per foot) to the corner velocities, rows in the contact problem's
+        order [normals z (8); tangents x, y interleaved (16)]: Cᵢ = [I, −[rᵢ]×]. The
+        identity entries are fixed; returns it with (flat index, source component of
+        ``_corner_off``, sign) of the −[rᵢ]× entries, refreshed every substep."""
+        nc8 = len(self._corner_ids)
+        row_of = [lambda i: nc8 + 2 * i, lambda i: nc8 + 2 * i + 1, lambda i: i]   # x, y, z
+        Ct = np.zeros((3 * nc8, 12))
+        idx, src, sign = [], [], []
+        for i in range(nc8):
+            col0 = 6 * int(self._corner_foot[i])
+            for a_ in range(3):
+                Ct[row_of[a_](i), col0 + a_] = 1.0
+            # −[r]× = [[0, rz, −ry], [−rz, 0, rx], [ry, −rx, 0]]
+            for row, col, comp, sg in ((0, 1, 2, 1), (0, 2, 1, -1), (1, 0, 2, -1),
+                                       (1, 2, 0, 1), (2, 0, 1, 1), (2, 1, 0, -1)):
+                idx.append(row_of[row](i) * 12 + col0 + 3 + col)
+                src.append(3 * i + comp)
+                sign.append(sg)
+        return Ct, np.array(idx), np.array(src), np.array(sign, dtype=float)
 
-        # sole frames, corners rigidly attached (offsets fixed in the sole frame)
-        Jfoot = self._Jfoot
+    def _update_corners(self) -> np.ndarray:
+        """Sole placements -> corner world offsets and positions (``_corner_off``,
+        ``_corner_pos``, m) and the sole Jacobians ``_Jfoot`` (12 × nv); needs the joint
+        placements and Jacobians of the current q. Returns the corner heights z (8,), m."""
+        m, d, Jfoot = self.model, self.data, self._Jfoot
         for foot, sid in enumerate(self._sole_ids):
             oMs = pin.updateFramePlacement(m, d, sid)
-            R = oMs.rotation
+            self._sole_rot[foot] = oMs.rotation
             self._sole_pos[foot] = oMs.translation
-            sl = self._foot_corners[foot]
-            self._corner_off[sl] = self._corner_local[sl] @ R.T
-            Jfoot[foot] = pin.getFrameJacobian(m, d, sid, pin.LOCAL_WORLD_ALIGNED)
-        self._corner_pos[:] = self._sole_pos[self._corner_foot] + self._corner_off
-        heights = self._corner_pos[:, 2]
-        active = np.nonzero(heights < self.cfg.contact_distance)[0]
-        self._corner_force[:] = 0.0
-        if active.size == 0:
+            Jfoot[6 * foot:6 * foot + 6] = pin.getFrameJacobian(m, d, sid, pin.LOCAL_WORLD_ALIGNED)
+        # world offset R rᵢ of each corner, as rows: rᵢᵀ Rᵀ, both feet in one product
+        np.matmul(self._corner_local3, self._sole_rot.transpose(0, 2, 1), out=self._corner_off3)
+        np.add(self._corner_off3, self._sole_pos[:, None], out=self._corner_pos3)
+        return self._corner_pos[:, 2]
+
+    def _free_velocity(self, tau, ext):
+        """M⁻¹ (full, symmetric) and the contact-free velocity v + h M⁻¹(τ − nle + Jᵀw)."""
+        m, d = self.model, self.data
+        pin.computeJointJacobians(m, d, self.q)       # forward kinematics + joint Jacobians
+        pin.nonLinearEffects(m, d, self.q, self.v)
+        Minv = pin.computeMinverse(m, d, self.q)      # a fresh array; upper triangle valid
+        np.copyto(Minv, Minv.T, where=self._lower)
+        rhs = tau - d.nle
+        if ext.any():
+            rhs += self._external_generalized(ext)
+        v_free = Minv @ rhs
+        v_free *= self.h
+        v_free += self.v
+        return Minv, v_free
+
+    def _substep_point(self, tau, ext) -> None:
+        m, h = self.model, self.h
+        Minv, v_free = self._free_velocity(tau, ext)
+        heights = self._update_corners()
+        in_reach = heights < self.cfg.contact_distance
+        f = self._corner_force
+        if in_reach.all():                 # the usual case: every corner on or near the floor
+            active, C, phi = None, self._corner_map(None), heights
+        elif in_reach.any():
+            active = np.flatnonzero(in_reach)
+            C, phi = self._corner_map(active), heights[active]
+        else:
+            f[:] = 0.0
             self._wrench_sub = np.zeros((2, 6))
             self.v = v_free
-            self.q = pin.integrate(m, q, self.v * h)
+            self.q = pin.integrate(m, self.q, self.v * h)
             return
-        nc = active.size
-        # corner velocity = Cᵢ · foot twist (LOCAL_WORLD_ALIGNED at the sole origin), with
-        # Cᵢ = [I, −[rᵢ]×] = Genᵢᵀ; rows ordered [normals (nc); tangents x, y interleaved]
-        C = self._corner_map(active)                     # (3nc, 12)
-        Jf = Jfoot.reshape(12, m.nv)
+        nc = phi.size
+        # corner velocities = C · foot twists; rows [normals (nc); tangents x, y interleaved]
+        Jf = self._Jfoot
         MJ = Minv @ Jf.T                                 # (nv, 12)
         G = C @ (Jf @ MJ) @ C.T
         g = C @ (Jf @ v_free)
-        phi = heights[active]
         g[:nc] += np.where(phi > 0.0, phi, self.cfg.contact_erp * phi) / h
         G.ravel()[::3 * nc + 1] += self.cfg.contact_regularization * (np.trace(G) / (3 * nc) + 1e-12)
         A, bu, bl, sense = self._cone_rows(nc)
         lam, _, flag, _ = daqp.solve(G, g, A, bu, bl, sense, primal_tol=1e-9)
-        if flag < 1 or not np.all(np.isfinite(lam)):
+        if flag < 1 or not math.isfinite(lam.sum()):
             raise SimulationDiverged(f"physics: contact problem unsolved at t = {self.t:.4f} s "
                                      f"(daqp exit flag {flag}, {nc} active corners)")
         impulse = C.T @ lam                              # foot wrenches × h, world, sole origins
         self.v = v_free + MJ @ impulse
-        self.q = pin.integrate(m, q, self.v * h)
+        self.q = pin.integrate(m, self.q, self.v * h)
         self._wrench_sub = impulse.reshape(2, 6) / h
-        f = self._corner_force
-        f[active, 0] = lam[nc::2]
-        f[active, 1] = lam[nc + 1::2]
-        f[active, 2] = lam[:nc]
+        if active is None:
+            f[:, 2] = lam[:nc]
+            f[:, :2] = lam[nc:].reshape(nc, 2)
+        else:
+            f[:] = 0.0
+            f[active, 2] = lam[:nc]
+            f[active, :2] = lam[nc:].reshape(nc, 2)
         f /= h
 
     def _corner_map(self, active):
-        """(3nc, 12) map from the two foot twists to the active corners' velocities."""
+        """(3nc, 12) map from the two foot twists to the velocities of the corners
+        ``active`` (None: all), rows [normals; tangents x, y interleaved]."""
         Ct = self._Ct
         Ct.ravel()[self._ct_idx] = self._ct_sign * self._corner_off.ravel()[self._ct_src]
+        if active is None:
+            return Ct
         key = active.tobytes()
         rows = self._rows_cache.get(key)
         if rows is None:
-            rows = np.concatenate([3 * active + 2, np.stack([3 * active, 3 * active + 1], 1).ravel()])
+            nc8 = len(self._corner_ids)
+            rows = np.concatenate([active, (nc8 + 2 * active[:, None] + np.arange(2)).ravel()])
             self._rows_cache[key] = rows
         return Ct[rows]
 
@@ -385,7 +415,10 @@ class Physics:
     def _check(self, when: str | None = None) -> None:
         def where():
             return when or f"t = {self.t:.4f} s"
-        if not (np.isfinite(self.q).all() and np.isfinite(self.v).all()):
+        # one test of the sums first (NaN/inf anywhere makes it fail), then per array (a
+        # merely overflowing sum passes there and meets the velocity bounds below)
+        if not math.isfinite(float(self.q.sum()) + float(self.v.sum())) and not (
+                np.isfinite(self.q).all() and np.isfinite(self.v).all()):
             raise SimulationDiverged(f"physics diverged at {where()}: NaN/inf in the state")
         vj = np.abs(self.v[self._vidx])
         if (vj > self._vel_limit).any():
