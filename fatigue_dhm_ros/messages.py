@@ -168,15 +168,22 @@ def array_layout(topic: str, shape: Sequence[int]):
     """MultiArrayLayout of ``topic`` for a payload of ``shape`` (row-major, data_offset 2)."""
     from std_msgs.msg import MultiArrayDimension, MultiArrayLayout
     spec = _array_spec(topic)
+    shape = array_layout_check(topic, shape)
+    dims = [MultiArrayDimension(label=label, size=size, stride=stride)
+            for label, size, stride in zip(spec.labels, shape, _row_major(shape))]
+    return MultiArrayLayout(dim=dims, data_offset=DATA_OFFSET)
+
+
+def array_layout_check(topic: str, shape: Sequence[int]) -> tuple[int, ...]:
+    """``shape`` as a tuple of ints, or MessageError if ``topic``'s layout cannot hold it."""
+    spec = _array_spec(topic)
     shape = tuple(int(s) for s in shape)
     if len(shape) != len(spec.labels):
         raise MessageError(f"{topic}: payload has {len(shape)} axes, layout {list(spec.labels)}")
     for label, want, got in zip(spec.labels, spec.shape(), shape):
         if want is not None and want != got:
             raise MessageError(f"{topic}: axis '{label}' has size {got}, expected {want}")
-    dims = [MultiArrayDimension(label=label, size=size, stride=stride)
-            for label, size, stride in zip(spec.labels, shape, _row_major(shape))]
-    return MultiArrayLayout(dim=dims, data_offset=DATA_OFFSET)
+    return shape
 
 
 def encode_array(topic: str, t: float, step: int, array) -> Any:
@@ -192,30 +199,38 @@ def encode_array(topic: str, t: float, step: int, array) -> Any:
     return msg
 
 
+STEP_FIELDS = {
+    BASE_STATE: "base", DESIRED_TORQUE: "tau_des", MAX_TORQUE: "max_torque",
+    FATIGUE_STATE: "fatigue_state", FATIGUED_MAX_TORQUE: "fatigued_max_torque",
+    TORQUE_COMMAND: "tau_cmd", CONTACT_WRENCHES: "contact_wrenches",
+    EXTERNAL_WRENCH: "external_wrench", TASK_ERRORS: "task_errors",
+}
+"""Contract topic -> the StepData field it carries (/clock: time; joint_states: q, qd, effort)."""
+
+
+def _encode_step(sd, names, clock, joint_state, array) -> dict[str, Any]:
+    """Every contract topic of one StepData, in TOPICS (publish) order, by the given encoders."""
+    t, k = sd.time, sd.step
+    out = {CLOCK: clock(t), JOINT_STATES: joint_state(t, sd.q, sd.qd, sd.effort, names)}
+    for topic in TOPICS:
+        if topic in out:
+            continue
+        value = getattr(sd, STEP_FIELDS[topic])
+        out[topic] = (joint_state(t, effort=value, names=names) if TOPICS[topic].labels is None
+                      else array(topic, t, k, value))
+    return {topic: out[topic] for topic in TOPICS}
+
+
 def step_messages(sd, names: Sequence[str] = N.COORDINATES) -> dict[str, Any]:
     """StepData -> {topic: rclpy message} for every contract topic, in TOPICS (publish) order."""
-    t, k = sd.time, sd.step
-    return {
-        CLOCK: encode_clock(t),
-        JOINT_STATES: encode_joint_state(t, sd.q, sd.qd, sd.effort, names),
-        BASE_STATE: encode_array(BASE_STATE, t, k, sd.base),
-        DESIRED_TORQUE: encode_joint_state(t, effort=sd.tau_des, names=names),
-        MAX_TORQUE: encode_array(MAX_TORQUE, t, k, sd.max_torque),
-        FATIGUE_STATE: encode_array(FATIGUE_STATE, t, k, sd.fatigue_state),
-        FATIGUED_MAX_TORQUE: encode_array(FATIGUED_MAX_TORQUE, t, k, sd.fatigued_max_torque),
-        TORQUE_COMMAND: encode_joint_state(t, effort=sd.tau_cmd, names=names),
-        CONTACT_WRENCHES: encode_array(CONTACT_WRENCHES, t, k, sd.contact_wrenches),
-        EXTERNAL_WRENCH: encode_array(EXTERNAL_WRENCH, t, k, sd.external_wrench),
-        TASK_ERRORS: encode_array(TASK_ERRORS, t, k, sd.task_errors),
-    }
+    return _encode_step(sd, names, encode_clock, encode_joint_state, encode_array)
 
 
 def record_step(writer, sd, names: Sequence[str] = N.COORDINATES) -> None:
     """Write every contract topic of one StepData to a ``core.bag.BagWriter`` at sim time."""
     t_ns = time_to_ns(sd.time)
-    for topic, msg in step_messages(sd, names).items():
-        msgtype = TOPICS[topic].msgtype
-        writer.write(topic, msgtype, t_ns, serialize(msg, msgtype))
+    for topic, raw in step_cdr(sd, names).items():
+        writer.write(topic, TOPICS[topic].msgtype, t_ns, raw)
 
 
 # ----------------------------------------------------------------------------- decode
@@ -277,18 +292,31 @@ def decode_array(topic: str, msg, shape: Sequence[int | None] | None = None) -> 
         raise MessageError(f"{topic}: data_offset {offset}, expected {DATA_OFFSET} (sim time, step)")
     if data.size != offset + rowmajor[0]:
         raise MessageError(f"{topic}: data length {data.size}, expected {offset} + {rowmajor[0]}")
+    return _checked_array(topic, spec, data, sizes)
+
+
+def _checked_array(topic: str, spec: TopicSpec, data: np.ndarray, sizes) -> Stamped:
+    """The value checks of :func:`decode_array` on ``data`` = [t, k, payload] whose layout
+    (labels, sizes, strides, offset, length) is already known to be right."""
+    offset = DATA_OFFSET
+    labels = spec.labels
     t, k = float(data[0]), float(data[1])
     if not (math.isfinite(t) and t >= 0):
         raise MessageError(f"{topic}: sim time data[0] = {t!r} is not a finite time >= 0")
     if not (math.isfinite(k) and k >= 0 and k == int(k)):
         raise MessageError(f"{topic}: step data[1] = {k!r} is not a non-negative integer")
     payload = data[offset:].reshape(sizes).copy()
-    _check_finite(topic, payload, labels, spec)
-    if topic in NONNEGATIVE and (payload < 0).any():
+    if not payload.size:
+        return Stamped(t, int(k), payload)
+    # the valid case in a few reductions; the culprit is searched only when one fails
+    if not math.isfinite(float(payload.sum())):
+        _check_finite(topic, payload, labels, spec)
+    low = float(payload.min())
+    if topic in NONNEGATIVE and low < 0:
         idx = tuple(int(i) for i in np.argwhere(payload < 0)[0])
         raise MessageError(f"{topic}: negative maximum {payload[idx]} at {_where(spec, idx)}")
     if topic == FATIGUE_STATE:
-        if (payload < -COMPARTMENT_TOLERANCE).any() or (payload > 1 + COMPARTMENT_TOLERANCE).any():
+        if low < -COMPARTMENT_TOLERANCE or float(payload.max()) > 1 + COMPARTMENT_TOLERANCE:
             idx = tuple(int(i) for i in np.argwhere((payload < -COMPARTMENT_TOLERANCE)
                                                     | (payload > 1 + COMPARTMENT_TOLERANCE))[0])
             raise MessageError(f"{topic}: compartment {payload[idx]} outside [0, 1] at {_where(spec, idx)}")
@@ -422,6 +450,282 @@ def _array_first_value(raw: bytes) -> float | None:
         return struct.unpack_from(e + "d", body, pos)[0]
     except (struct.error, IndexError):
         return None
+
+
+# ----------------------------------------------------------------------------- wire (CDR)
+#
+# The nodes publish and take serialized bytes: building an rclpy message object (36
+# joint-name strings, layout dimensions) and converting it costs more per message than a
+# whole fatigue step. The contract layouts are fixed, so the CDR bytes of a message are a
+# template (everything but the stamp and the doubles) that is built once per layout and
+# filled per step. Received bytes that match the template of the expected layout are read
+# in place (numpy views of the doubles); anything else goes through a full
+# deserialization and the decoders above, which name the fault.
+
+_ENCAPSULATION = b"\x00\x01\x00\x00"
+"""CDR little endian, options 0 (what rmw_fastrtps writes)."""
+
+
+class _CdrTemplate:
+    """CDR bytes of one layout: the fixed bytes, where the stamp and each run of doubles
+    go, and the byte ranges a received message must repeat exactly (alignment padding
+    and the encapsulation options excluded: their values are arbitrary)."""
+
+    def __init__(self):
+        self._buf = bytearray(_ENCAPSULATION)
+        self._checked: list[tuple[int, int]] = [(0, 2)]
+        self.doubles: list[tuple[int, int]] = []    # (byte offset, count)
+        self.stamp: int | None = None               # byte offset of sec, nanosec
+
+    def _align(self, n: int) -> None:
+        pad = -(len(self._buf) - 4) % n             # CDR aligns relative to the body
+        self._buf += bytes(pad)
+
+    def _fixed(self, data: bytes) -> None:
+        start = len(self._buf)
+        self._buf += data
+        if self._checked[-1][1] == start:
+            self._checked[-1] = (self._checked[-1][0], start + len(data))
+        else:
+            self._checked.append((start, start + len(data)))
+
+    def u32(self, value: int) -> None:
+        self._align(4)
+        self._fixed(struct.pack("<I", value))
+
+    def string(self, text: str) -> None:
+        data = text.encode() + b"\0"
+        self.u32(len(data))
+        self._fixed(data)
+
+    def time(self) -> None:
+        self._align(4)
+        self.stamp = len(self._buf)
+        self._buf += bytes(8)
+
+    def float64_sequence(self, count: int) -> None:
+        self.u32(count)
+        if count:
+            self._align(8)
+            self.doubles.append((len(self._buf), count))
+            self._buf += bytes(8 * count)
+
+    def finish(self) -> "_CdrTemplate":
+        self.bytes = bytes(self._buf)
+        self.size = len(self.bytes)
+        self._checks = [(a, b, self.bytes[a:b]) for a, b in self._checked]
+        # the same bytes in a few spans with zero padding (what cdr_* write): tried first
+        variable = sorted([(self.stamp, self.stamp + 8)] if self.stamp is not None else []) \
+            + [(off, off + 8 * count) for off, count in self.doubles]
+        spans, start = [(0, 2)], 4
+        for a, b in variable:
+            spans.append((start, a))
+            start = b
+        spans.append((start, self.size))
+        self._spans = [(a, b, self.bytes[a:b]) for a, b in spans if b > a]
+        return self
+
+    def fill(self, sec: int, nsec: int, *arrays: np.ndarray) -> bytes:
+        buf = bytearray(self.bytes)
+        if self.stamp is not None:
+            struct.pack_into("<iI", buf, self.stamp, sec, nsec)
+        for (off, count), a in zip(self.doubles, arrays):
+            buf[off:off + 8 * count] = np.ascontiguousarray(a, dtype="<f8").tobytes()
+        return bytes(buf)
+
+    def matches(self, raw: bytes) -> bool:
+        """``raw`` has this layout: its length and every fixed byte (labels, names, sizes)."""
+        if len(raw) != self.size:
+            return False
+        return (all(raw[a:b] == want for a, b, want in self._spans)
+                or all(raw[a:b] == want for a, b, want in self._checks))
+
+    def read(self, raw: bytes) -> tuple[int, int, list[np.ndarray]]:
+        """(sec, nanosec, the runs of doubles as read-only arrays) of a matching ``raw``."""
+        sec, nsec = struct.unpack_from("<iI", raw, self.stamp) if self.stamp is not None else (0, 0)
+        return sec, nsec, [np.frombuffer(raw, "<f8", count, off) for off, count in self.doubles]
+
+
+_TEMPLATES: dict[tuple, _CdrTemplate] = {}
+
+
+def _clock_template() -> _CdrTemplate:
+    tpl = _TEMPLATES.get(("clock",))
+    if tpl is None:
+        tpl = _CdrTemplate()
+        tpl.time()
+        tpl = _TEMPLATES[("clock",)] = tpl.finish()
+    return tpl
+
+
+def _joint_state_template(names: tuple[str, ...], counts: tuple[int, int, int]) -> _CdrTemplate:
+    """sensor_msgs/JointState: header (stamp, empty frame_id), names, position, velocity,
+    effort with ``counts`` values each."""
+    key = ("joint_state", names, counts)
+    tpl = _TEMPLATES.get(key)
+    if tpl is None:
+        tpl = _CdrTemplate()
+        tpl.time()
+        tpl.string("")
+        tpl.u32(len(names))
+        for n in names:
+            tpl.string(n)
+        for c in counts:
+            tpl.float64_sequence(c)
+        tpl = _TEMPLATES[key] = tpl.finish()
+    return tpl
+
+
+def _array_template(topic: str, shape: tuple[int, ...]) -> _CdrTemplate:
+    """std_msgs/Float64MultiArray of ``topic``: labelled row-major dims, data_offset 2,
+    [t, k, payload]; the stamp is data[0], so the template has no header stamp."""
+    key = ("array", topic, shape)
+    tpl = _TEMPLATES.get(key)
+    if tpl is None:
+        spec = _array_spec(topic)
+        tpl = _CdrTemplate()
+        tpl.u32(len(shape))
+        for label, size, stride in zip(spec.labels, shape, _row_major(shape)):
+            tpl.string(label)
+            tpl.u32(size)
+            tpl.u32(stride)
+        tpl.u32(DATA_OFFSET)
+        tpl.float64_sequence(DATA_OFFSET + math.prod(shape))
+        tpl = _TEMPLATES[key] = tpl.finish()
+    return tpl
+
+
+def _sec_nsec(t: float) -> tuple[int, int]:
+    return divmod(time_to_ns(t), 1_000_000_000)
+
+
+def cdr_clock(t: float) -> bytes:
+    """CDR bytes of the rosgraph_msgs/Clock at sim time ``t`` (= serialize(encode_clock(t)))."""
+    return _clock_template().fill(*_sec_nsec(t))
+
+
+def cdr_joint_state(t: float, position=None, velocity=None, effort=None,
+                    names: Sequence[str] = N.COORDINATES) -> bytes:
+    """CDR bytes of :func:`encode_joint_state` (same arguments, same checks)."""
+    values = []
+    for field, value in (("position", position), ("velocity", velocity), ("effort", effort)):
+        v = np.zeros(0) if value is None else _vec(value)
+        if value is not None and v.size != len(names):
+            raise MessageError(f"{field}: {v.size} values for {len(names)} joint names")
+        values.append(v)
+    tpl = _joint_state_template(tuple(names), tuple(v.size for v in values))
+    return tpl.fill(*_sec_nsec(t), *(v for v in values if v.size))
+
+
+def cdr_array(topic: str, t: float, step: int, array) -> bytes:
+    """CDR bytes of :func:`encode_array` (same layout checks)."""
+    a = np.asarray(array, dtype=np.float64)
+    array_layout_check(topic, a.shape)
+    data = np.empty(DATA_OFFSET + a.size)
+    data[0], data[1] = t, step
+    data[DATA_OFFSET:] = a.ravel()
+    return _array_template(topic, a.shape).fill(0, 0, data)
+
+
+def step_cdr(sd, names: Sequence[str] = N.COORDINATES) -> dict[str, bytes]:
+    """StepData -> {topic: CDR bytes} for every contract topic, in TOPICS (publish) order."""
+    return _encode_step(sd, names, cdr_clock, cdr_joint_state, cdr_array)
+
+
+def _array_shape_of_cdr(raw: bytes) -> tuple[int, ...] | None:
+    """The dim sizes of a little-endian CDR Float64MultiArray, walking its labels; None
+    when the bytes end early (the full deserialization then names the fault)."""
+    try:
+        (ndim,) = struct.unpack_from("<I", raw, 4)
+        if ndim > 16:
+            return None
+        pos, sizes = 8, []
+        for _ in range(ndim):
+            (n,) = struct.unpack_from("<I", raw, pos)
+            pos = 4 + ((pos - 4 + 4 + n + 3) & ~3)
+            sizes.append(struct.unpack_from("<I", raw, pos)[0])
+            pos += 8
+        return tuple(sizes)
+    except struct.error:
+        return None
+
+
+def _deserialize(topic: str, raw: bytes):
+    msgtype = TOPICS[topic].msgtype
+    try:
+        return _rosbags_store().deserialize_cdr(raw, msgtype)
+    except Exception as exc:  # noqa: BLE001 - any malformed bytes: named, never a crash
+        raise MessageError(f"{topic}: not a valid CDR {msgtype} ({type(exc).__name__}: {exc})") from None
+
+
+def decode_cdr(topic: str, raw: bytes, names: Sequence[str] = N.COORDINATES,
+               shape: Sequence[int | None] | None = None):
+    """:func:`decode` (with ``shape`` as in :func:`decode_array`) of a serialized message.
+
+    Bytes in the contract's own layout are checked against its template and read in place;
+    other bytes (big endian, extra JointState fields, a wrong layout) are deserialized and
+    go through the full decoders. Both paths give the same values and the same errors.
+    """
+    raw = bytes(raw)
+    spec = TOPICS.get(topic)
+    if spec is None:
+        raise MessageError(f"{topic}: not a contract topic")
+    if spec.msgtype == CLOCK_TYPE:
+        tpl = _clock_template()
+        if tpl.matches(raw):
+            sec, nsec, _ = tpl.read(raw)
+            return _stamp_seconds(_Stamp(sec, nsec), topic)
+    elif spec.msgtype == JOINT_STATE_TYPE:
+        value = _decode_joint_state_cdr(topic, raw, tuple(names))
+        if value is not None:
+            return value
+    else:
+        sizes = _array_shape_of_cdr(raw) if raw[:2] == _ENCAPSULATION[:2] else None
+        if sizes is not None and len(sizes) == len(spec.labels) and _array_sizes_ok(spec, sizes, shape):
+            tpl = _array_template(topic, sizes)
+            if tpl.matches(raw):
+                _, _, (data,) = tpl.read(raw)
+                return _checked_array(topic, spec, data, sizes)
+    msg = _deserialize(topic, raw)
+    if spec.labels is not None:
+        return decode_array(topic, msg, shape)
+    return decode(topic, msg, names)
+
+
+class _Stamp(NamedTuple):
+    sec: int
+    nanosec: int
+
+
+def _array_sizes_ok(spec: TopicSpec, sizes, shape) -> bool:
+    want = list(spec.shape())
+    if shape is not None:
+        want = [s if s is not None else w for s, w in zip(shape, want)]
+    return all(w is None or w == s for w, s in zip(want, sizes))
+
+
+def _decode_joint_state_cdr(topic, raw, names) -> JointStateData | None:
+    """The template path of :func:`decode_cdr` for JointState, None if no template matches."""
+    n = len(names)
+    required = ("position", "velocity", "effort") if topic == JOINT_STATES else ("effort",)
+    counts = tuple(n if f in required else 0 for f in ("position", "velocity", "effort"))
+    tpl = _joint_state_template(names, counts)
+    if not tpl.matches(raw):
+        return None
+    sec, nsec, arrays = tpl.read(raw)
+    t = _stamp_seconds(_Stamp(sec, nsec), topic)
+    values = iter(arrays)
+    fields = [next(values).copy() if c else _EMPTY.copy() for c in counts]
+    for f, v in zip(("position", "velocity", "effort"), fields):
+        if v.size and not math.isfinite(float(v.sum())):
+            bad = ~np.isfinite(v)
+            if bad.any():
+                i = int(np.argmax(bad))
+                raise MessageError(f"{topic}: non-finite {f} {v[i]} at joint {names[i]}")
+    return JointStateData(t, *fields)
+
+
+_EMPTY = np.zeros(0)
 
 
 # ----------------------------------------------------------------------------- display

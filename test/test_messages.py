@@ -28,6 +28,16 @@ def via_rosbags(msg, msgtype):
     return TS.deserialize_cdr(M.serialize(msg), msgtype)
 
 
+def decode_by(path, topic, msg, **kw):
+    """The decoders of a message object, or decode_cdr of its rclpy serialization (what
+    a node takes from the wire: its own layout is read in place, others deserialized)."""
+    if path == "cdr":
+        return M.decode_cdr(topic, M.serialize(msg), **kw)
+    if M.TOPICS[topic].labels is not None:
+        return M.decode_array(topic, msg, **kw)
+    return M.decode(topic, msg)
+
+
 @pytest.mark.parametrize("backend", ["rclpy", "rosbags"])
 def test_step_round_trip(backend):
     sd = make_step()
@@ -88,11 +98,12 @@ def _arr(topic=M.MAX_TORQUE, k=3):
     (lambda m: m.data.__setitem__(1, 2.5), "step data[1] = 2.5"),
     (lambda m: m.data.__setitem__(0, float("nan")), "sim time data[0]"),
 ])
-def test_array_rejections(mutate, words):
+@pytest.mark.parametrize("path", ["object", "cdr"])
+def test_array_rejections(mutate, words, path):
     msg = _arr()
     mutate(msg)
     with pytest.raises(M.MessageError) as err:
-        M.decode_array(M.MAX_TORQUE, msg)
+        decode_by(path, M.MAX_TORQUE, msg)
     assert words in str(err.value) and "/dhm/max_torque" in str(err.value)
 
 
@@ -116,15 +127,16 @@ def test_wrong_joint_count_and_pinned_shape():
         M.encode_array(M.BASE_STATE, 0.0, 0, np.ones(12))
 
 
-def test_fatigue_compartments_checked():
+@pytest.mark.parametrize("path", ["object", "cdr"])
+def test_fatigue_compartments_checked(path):
     msg = _arr(M.FATIGUE_STATE)
     msg.data[2] += 0.01
     with pytest.raises(M.MessageError, match="sum to 1.01.*joint=lumbar_extension, direction=positive"):
-        M.decode_array(M.FATIGUE_STATE, msg)
+        decode_by(path, M.FATIGUE_STATE, msg)
     msg = _arr(M.FATIGUE_STATE)
     msg.data[2], msg.data[3] = -0.5, msg.data[3] + msg.data[2] + 0.5
     with pytest.raises(M.MessageError, match="outside"):
-        M.decode_array(M.FATIGUE_STATE, msg)
+        decode_by(path, M.FATIGUE_STATE, msg)
 
 
 def _js():
@@ -142,21 +154,86 @@ def _js():
     (lambda m: m.position.__setitem__(9, float("nan")), "non-finite position nan at joint arm_add_r"),
     (lambda m: m.effort.__setitem__(0, float("inf")), "non-finite effort inf at joint lumbar_extension"),
 ])
-def test_joint_state_rejections(mutate, words):
+@pytest.mark.parametrize("path", ["object", "cdr"])
+def test_joint_state_rejections(mutate, words, path):
     msg = _js()
     mutate(msg)
     with pytest.raises(M.MessageError) as err:
-        M.decode_joint_state(M.JOINT_STATES, msg)
+        decode_by(path, M.JOINT_STATES, msg)
     assert words in str(err.value)
 
 
-def test_torque_topic_requires_only_effort():
+@pytest.mark.parametrize("path", ["object", "cdr"])
+def test_torque_topic_requires_only_effort(path):
     msg = M.encode_joint_state(0.02, effort=np.ones(NJ))
-    assert M.decode(M.TORQUE_COMMAND, msg).effort.tolist() == [1.0] * NJ
+    assert decode_by(path, M.TORQUE_COMMAND, msg).effort.tolist() == [1.0] * NJ
     with pytest.raises(M.MessageError, match="effort has 0 values"):
-        M.decode(M.TORQUE_COMMAND, M.encode_joint_state(0.02, position=np.ones(NJ)))
+        decode_by(path, M.TORQUE_COMMAND, M.encode_joint_state(0.02, position=np.ones(NJ)))
     with pytest.raises(M.MessageError, match="position has 0 values"):
-        M.decode(M.JOINT_STATES, M.encode_joint_state(0.02, effort=np.ones(NJ)))
+        decode_by(path, M.JOINT_STATES, M.encode_joint_state(0.02, effort=np.ones(NJ)))
+    # extra fields of the right size are accepted (a foreign publisher): the deserializing path
+    full = M.encode_joint_state(0.02, np.zeros(NJ), np.zeros(NJ), np.ones(NJ))
+    assert decode_by(path, M.TORQUE_COMMAND, full).position.tolist() == [0.0] * NJ
+
+
+# ----------------------------------------------------------------------------- CDR codec
+
+def _wire_values(value):
+    """Comparable form of a decoded value (float, JointStateData, Stamped)."""
+    if isinstance(value, float):
+        return value
+    return tuple(np.asarray(v).tobytes() if isinstance(v, np.ndarray) else v for v in value) \
+        + tuple(np.asarray(v).shape for v in value if isinstance(v, np.ndarray))
+
+
+@pytest.mark.parametrize("nb, nt", [(0, 1), (1, 2), (3, 5)])
+def test_cdr_bytes_equal_rosbags_serialization(nb, nt):
+    """cdr_* against a second implementation: rosbags' serializer of the same message
+    (zero padding both), and the same length as rclpy's (its padding bytes are arbitrary)."""
+    sd = make_step(k=4321, nb=nb, nt=nt, seed=nb)
+    objects, wire = M.step_messages(sd), M.step_cdr(sd)
+    assert list(wire) == list(M.TOPICS)
+    for topic, raw in wire.items():
+        msgtype = M.TOPICS[topic].msgtype
+        via_rclpy = M.serialize(objects[topic])
+        assert raw == bytes(TS.serialize_cdr(TS.deserialize_cdr(via_rclpy, msgtype), msgtype)), topic
+        assert len(raw) == len(via_rclpy), topic
+
+
+def test_decode_cdr_equals_decoding_the_object():
+    """Same values bit for bit from our bytes, from rclpy's bytes, from big-endian bytes
+    (deserializing path) and from the message object."""
+    sd = make_step(k=99, nb=2, nt=3)
+    objects, wire = M.step_messages(sd), M.step_cdr(sd)
+    for topic, msg in objects.items():
+        msgtype = M.TOPICS[topic].msgtype
+        want = _wire_values(M.decode(topic, msg))
+        big = bytes(TS.serialize_cdr(TS.deserialize_cdr(wire[topic], msgtype), msgtype, little_endian=False))
+        for raw in (wire[topic], M.serialize(msg), big):
+            assert _wire_values(M.decode_cdr(topic, raw)) == want, topic
+
+
+def test_decode_cdr_reads_its_own_layout_without_deserializing(monkeypatch):
+    sd = make_step(k=5, nb=1, nt=2)
+    wire = M.step_cdr(sd)
+
+    def refuse(topic, raw):
+        raise AssertionError(f"{topic}: deserialized")
+    monkeypatch.setattr(M, "_deserialize", refuse)
+    for topic, raw in wire.items():
+        M.decode_cdr(topic, raw)
+    with pytest.raises(AssertionError, match="deserialized"):   # a pinned size it lacks
+        M.decode_cdr(M.TASK_ERRORS, wire[M.TASK_ERRORS], shape=(4, None))
+
+
+@pytest.mark.parametrize("cut", [0, 3, 11, 40, 500])
+def test_decode_cdr_names_truncated_and_foreign_bytes(cut):
+    raw = M.step_cdr(make_step())[M.JOINT_STATES][:cut]
+    with pytest.raises(M.MessageError, match="/dhm/joint_states: not a valid CDR sensor_msgs/msg/JointState"):
+        M.decode_cdr(M.JOINT_STATES, raw)
+    clock = M.cdr_clock(1.0)
+    with pytest.raises(M.MessageError, match="/dhm/max_torque: not a valid CDR"):
+        M.decode_cdr(M.MAX_TORQUE, clock)
 
 
 def test_step_of_grid():

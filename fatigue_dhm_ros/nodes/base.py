@@ -202,7 +202,9 @@ class LoopNode(Node):
         self._ready_timer = self.create_timer(0.02, self._check_ready)
         self._watchdog = self.create_timer(0.5, self._check_waiting)
 
-    RAW = False  # subscribe to serialized bytes (recorder)
+    RAW = True
+    """Inputs arrive as serialized bytes (messages.decode_cdr reads the contract layouts in
+    place) and outputs are published as bytes (messages.cdr_*): no message objects."""
 
     # ------------------------------------------------------------------ handshake
     def ready_info(self) -> dict:
@@ -232,12 +234,10 @@ class LoopNode(Node):
         """Called once the node's own edges are matched."""
 
     # ------------------------------------------------------------------ inputs
-    def decode(self, topic: str, msg) -> tuple[int, Any]:
-        """(step, decoded value); ``self.shapes[topic]`` pins per-run array sizes."""
-        if M.TOPICS[topic].labels is not None:
-            value = M.decode_array(topic, msg, self.shapes.get(topic))
-        else:
-            value = M.decode(topic, msg)
+    def decode(self, topic: str, raw: bytes) -> tuple[int, Any]:
+        """(step, decoded value) of serialized bytes; ``self.shapes[topic]`` pins per-run
+        array sizes."""
+        value = M.decode_cdr(topic, raw, shape=self.shapes.get(topic))
         if isinstance(value, M.Stamped):
             if abs(value.time - value.step * self.dt) > 1e-6 * self.dt + 1e-9:
                 raise M.MessageError(f"{topic}: sim time {value.time} s does not match step "
@@ -268,6 +268,12 @@ class LoopNode(Node):
             self._since.pop(k, None)
             self.next_step = k + 1
             self._answer(k, slot)
+        elif k == self.next_step and not self.stop_requested:
+            self.on_partial(k, slot)
+
+    def on_partial(self, k: int, inputs: dict) -> None:
+        """Called when an input of step ``k`` arrived but others are missing: a stage may
+        start work that needs only what it has (the constrained controller does)."""
 
     def _answer(self, k: int, inputs: dict) -> None:
         try:

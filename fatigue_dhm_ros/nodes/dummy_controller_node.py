@@ -31,7 +31,7 @@ class DummyControllerNode(LoopNode):
 
     def on_step(self, k: int, inputs: dict) -> dict:
         out = self.solve(k, inputs)
-        return {M.DESIRED_TORQUE: M.encode_joint_state(k * self.dt, effort=out.tau)}
+        return {M.DESIRED_TORQUE: M.cdr_joint_state(k * self.dt, effort=out.tau)}
 
 
 def main(args=None) -> int:

@@ -21,8 +21,8 @@ class FatigueNode(LoopNode):
     def on_step(self, k: int, inputs: dict) -> dict:
         compartments, fatigued_max = self.stage(inputs[M.DESIRED_TORQUE].effort, inputs[M.MAX_TORQUE].array)
         t = k * self.dt
-        return {M.FATIGUE_STATE: M.encode_array(M.FATIGUE_STATE, t, k, compartments),
-                M.FATIGUED_MAX_TORQUE: M.encode_array(M.FATIGUED_MAX_TORQUE, t, k, fatigued_max)}
+        return {M.FATIGUE_STATE: M.cdr_array(M.FATIGUE_STATE, t, k, compartments),
+                M.FATIGUED_MAX_TORQUE: M.cdr_array(M.FATIGUED_MAX_TORQUE, t, k, fatigued_max)}
 
 
 def main(args=None) -> int:

@@ -87,11 +87,11 @@ class PhysicsNode(LoopNode):
         s = self.stage.state()
         self._sent_at = time.monotonic()
         self.publish_all({
-            M.CLOCK: M.encode_clock(t),
-            M.JOINT_STATES: M.encode_joint_state(t, s["q"], s["qd"], s["effort"]),
-            M.BASE_STATE: M.encode_array(M.BASE_STATE, t, k, s["base"]),
-            M.CONTACT_WRENCHES: M.encode_array(M.CONTACT_WRENCHES, t, k, s["contact_wrenches"]),
-            M.EXTERNAL_WRENCH: M.encode_array(M.EXTERNAL_WRENCH, t, k, s["external_wrench"]),
+            M.CLOCK: M.cdr_clock(t),
+            M.JOINT_STATES: M.cdr_joint_state(t, s["q"], s["qd"], s["effort"]),
+            M.BASE_STATE: M.cdr_array(M.BASE_STATE, t, k, s["base"]),
+            M.CONTACT_WRENCHES: M.cdr_array(M.CONTACT_WRENCHES, t, k, s["contact_wrenches"]),
+            M.EXTERNAL_WRENCH: M.cdr_array(M.EXTERNAL_WRENCH, t, k, s["external_wrench"]),
         })
 
     def on_step(self, k: int, inputs: dict) -> dict:

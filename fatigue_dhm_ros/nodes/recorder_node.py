@@ -29,7 +29,6 @@ from .base import READY, READY_SUB_QOS, LoopNode, main_for, ready_orders
 
 class RecorderNode(LoopNode):
     ROLE = "recorder_node"
-    RAW = True
     FINISHES = True
 
     def __init__(self, node_name: str | None = None, **kwargs):

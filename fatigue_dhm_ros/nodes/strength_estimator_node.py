@@ -20,7 +20,7 @@ class StrengthEstimatorNode(LoopNode):
     def on_step(self, k: int, inputs: dict) -> dict:
         js = inputs[M.JOINT_STATES]
         gamma = self.stage(js.position, js.velocity)
-        return {M.MAX_TORQUE: M.encode_array(M.MAX_TORQUE, k * self.dt, k, gamma)}
+        return {M.MAX_TORQUE: M.cdr_array(M.MAX_TORQUE, k * self.dt, k, gamma)}
 
 
 def main(args=None) -> int:
