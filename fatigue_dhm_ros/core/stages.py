@@ -71,6 +71,7 @@ class ControllerStage:
         self.bodies = list(bodies)
         self.controller = LQPController.from_params(scenario.params, scenario.human, scenario.q0)
         self.nominal = np.array(scenario.human.effort_limit)
+        self._twin = None
 
     @property
     def task_names(self) -> list[str]:
@@ -82,6 +83,21 @@ class ControllerStage:
         pos, neg = (self.nominal, self.nominal) if bounds is None else (bounds[:, 0], bounds[:, 1])
         return self.controller.solve(q, v, step * self.scenario.dt, pos, neg,
                                      external_list(self.bodies, external))
+
+    def prepare(self, step: int, q36, qd36, base, external) -> None:
+        """Solve state ``step`` with the nominal bounds ahead of :meth:`solve`, on a twin
+        controller that shares the QP terms and optimum of the state (core/controller/lqp.py).
+
+        A constrained controller calls it while τ_max(f) of the step is still on its way:
+        ``solve`` with the fatigued bounds then only re-solves the built QP, or returns the
+        nominal optimum when it already satisfies them, exactly as in the in-process loop,
+        where the dummy controller is the twin.
+        """
+        if self._twin is None:
+            self._twin = LQPController.from_params(self.scenario.params, self.human, self.scenario.q0)
+        q, v = pinocchio_state(self.human, q36, qd36, base)
+        self._twin.solve(q, v, step * self.scenario.dt, self.nominal, self.nominal,
+                         external_list(self.bodies, external))
 
 
 class StrengthStage:
