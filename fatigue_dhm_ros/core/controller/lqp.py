@@ -166,9 +166,14 @@ class ControlOutput:
 
 @dataclass
 class _Problem:
+    """QP terms of one state. The equation of motion is kept with its rows permuted to
+    [actuated (names.COORDINATES); base]: ``TB x + tb0 = M q̈ + h − Jcᵀf − J_extᵀw``, so
+    τ = T x + t0 (= the first na rows) and the base rows B x + b0 = 0."""
     state: object
     H: np.ndarray
     g: np.ndarray
+    TB: np.ndarray
+    tb0: np.ndarray
     B: np.ndarray
     b0: np.ndarray
     Jf: np.ndarray
@@ -177,14 +182,22 @@ class _Problem:
     t0: np.ndarray
     lo: np.ndarray
     hi: np.ndarray
-    M: np.ndarray
-    h: np.ndarray
     JcT: np.ndarray
     Jext_w: np.ndarray
     task_err: np.ndarray
     corner_world: np.ndarray
     sole_world: np.ndarray
-    gens: list
+    gen: np.ndarray                 # (12, 3nc) corner forces -> foot wrenches, world
+
+
+@dataclass
+class _Solution:
+    """The hard optimum of a shared state: its bounds (N·m magnitudes), the torques it
+    asks for before clipping, and its outputs (τ, q̈, corner forces, wrenches, residual)."""
+    pos_max: np.ndarray
+    neg_max: np.ndarray
+    tau_raw: np.ndarray
+    outputs: tuple
 
 
 class _Shared:
@@ -303,8 +316,6 @@ class LQPController:
         self._frame_ids: dict[str, int] = {}
         self._torque_w = (config.torque_weight
                           / np.maximum(np.asarray(human.effort_limit), 1.0) ** 2)[:, None]
-        self._foot_cols = [np.concatenate([np.arange(3 * i, 3 * i + 3) for i in sel])
-                           for sel in self._foot_corners]
         # force generator of one foot: rows (f; m), 3 columns per corner: [I; [r]×]
         k = len(self._foot_corners[0])
         self._gen_template = np.zeros((6, 3 * k))
@@ -321,7 +332,6 @@ class LQPController:
         self._gen_sign = np.array(sign, dtype=float)
         # both feet's force generators as one block-diagonal (12 × 3nc) matrix (corners of
         # foot f are the contiguous range f·k … f·k + k − 1, corner_foot = repeat(0 1, k))
-        self._foot_slices = [slice(f * k, (f + 1) * k) for f in (0, 1)]
         self._foot_col_slices = [slice(3 * f * k, 3 * (f + 1) * k) for f in (0, 1)]
         self._r_world = np.empty((self.nc, 3))
         self._gen_all_template = np.zeros((12, 3 * self.nc))
@@ -335,6 +345,15 @@ class LQPController:
                 src.append(3 * f * k + int(s_))
         self._gen_all_idx, self._gen_all_src = np.array(idx), np.array(src)
         self._gen_all_sign = np.tile(self._gen_sign, 2)
+        self._sole_rot = np.empty((2, 3, 3))
+        self._corner_local3 = self.corner_local.reshape(2, k, 3)
+        self._r_world3 = self._r_world.reshape(2, k, 3)
+        # rows of the equation of motion in the order [actuated; base] (see _Problem)
+        self._eom_rows = np.concatenate([self.v_idx, self.base_idx])
+        # (2, na) position and velocity limits, rows (lower, upper)
+        self._q_limits = np.array([human.lower, human.upper], dtype=float)
+        vmax = np.asarray(human.velocity_limit, dtype=float)
+        self._v_limits = np.array([-vmax, vmax])
         self._motion_tasks = list(self.frame_tasks) + [self.com_task]
         nrows = sum(6 for _ in self.frame_tasks) + 3
         self._task_A = np.empty((nrows, self.nv))
@@ -373,32 +392,30 @@ class LQPController:
         return out
 
     def _contact_terms(self, st):
-        """Foot Jacobians/drifts, Jcᵀ (nv × 3nc) mapping corner forces to joint space, and
-        per foot the force generator Gen (6 × 12): foot wrench at the sole origin (world)
-        = Gen · corner forces, Gen_i = [I; [r_i]×]. Both feet's generators are the diagonal
-        blocks of one (12 × 3nc) matrix, so Jcᵀ = J_feetᵀ · Gen_all is one product."""
-        nv = self.nv
-        Jf = np.empty((12, nv))
+        """Foot Jacobians/drifts (12 × nv, 12; LOCAL_WORLD_ALIGNED at the sole origins),
+        Jcᵀ (nv × 3nc) mapping corner forces to joint space, and the force generator Gen
+        (12 × 3nc): foot wrenches at the sole origins (world) = Gen · corner forces, block
+        diagonal with Gen_i = [I; [r_i]×] per corner, so Jcᵀ = J_feetᵀ · Gen is one product."""
+        Jf = np.empty((12, self.nv))
         drift = np.empty(12)
-        r = self._r_world
         sole = np.empty((2, 3))
         for foot, sid in enumerate(self.sole_ids):
-            J = st.frame_jacobian(sid)
-            Jf[6 * foot:6 * foot + 6] = J
-            drift[6 * foot:6 * foot + 6] = st.frame_drift(sid)
-            if self.cfg.contact_kd > 0:
-                drift[6 * foot:6 * foot + 6] += self.cfg.contact_kd * (J @ st.v)
+            rows = slice(6 * foot, 6 * foot + 6)
+            Jf[rows] = st.frame_jacobian(sid)
+            drift[rows] = st.frame_drift(sid)
             oMs = st.placement(sid)
-            sel = self._foot_slices[foot]
-            np.dot(self.corner_local[sel], oMs.rotation.T, out=r[sel])   # world offsets
+            self._sole_rot[foot] = oMs.rotation
             sole[foot] = oMs.translation
+        if self.cfg.contact_kd > 0:
+            drift += self.cfg.contact_kd * (Jf @ st.v)
+        # world offsets R r_i of the corners, as rows r_iᵀ Rᵀ, both feet in one product
+        np.matmul(self._corner_local3, self._sole_rot.transpose(0, 2, 1), out=self._r_world3)
+        r = self._r_world
         self._sole_world = sole
-        self._corner_world = sole[self.corner_foot] + r
+        self._corner_world = (self._r_world3 + sole[:, None]).reshape(self.nc, 3)
         gen = self._gen_all_template.copy()
         gen.ravel()[self._gen_all_idx] = self._gen_all_sign * r.ravel()[self._gen_all_src]
-        JcT = Jf.T @ gen
-        gens = [gen[6 * f:6 * f + 6, self._foot_col_slices[f]] for f in (0, 1)]
-        return Jf, drift, JcT, gens
+        return Jf, drift, Jf.T @ gen, gen
 
     def solve(self, q, v, t, tau_pos_max, tau_neg_max, external=()) -> ControlOutput:
         """Torques for state (q, v) within −tau_neg_max ≤ τ ≤ tau_pos_max.
@@ -438,32 +455,27 @@ class LQPController:
             shared.problem = pb
             shared.solution = None
         self.state = pb.state
-        n, nv = self.n, self.nv
+        n, nv, na = self.n, self.nv, self.na
         H, g, B, b0, Jf, drift, T, t0, lo, hi = (pb.H, pb.g, pb.B, pb.b0, pb.Jf, pb.drift,
                                                  pb.T, pb.t0, pb.lo, pb.hi)
-        M, h, JcT, Jext_w, task_err = pb.M, pb.h, pb.JcT, pb.Jext_w, pb.task_err
+        task_err = pb.task_err
 
         t_start = time.perf_counter()
-        sol = shared.solution
-        if (sol is not None and not sol[3] and sol[5] is not None and (tau_pos_max <= sol[1]).all()
-                and (tau_neg_max <= sol[2]).all()
-                and (sol[4] <= tau_pos_max + 1e-9).all() and (sol[4] >= -tau_neg_max - 1e-9).all()):
+        reused = self._reuse(shared.solution, tau_pos_max, tau_neg_max)
+        if reused is not None:
             # the optimum under looser bounds satisfies these tighter ones: it is optimal
             # here too (strictly convex QP, smaller feasible set that still contains it)
-            tau_r, qdd_r, f_r, w_r, res_r = sol[5]
+            tau_r, qdd_r, f_r, w_r, res_r = reused
             return ControlOutput(tau=np.minimum(np.maximum(tau_r, -tau_neg_max), tau_pos_max),
                                  task_errors=task_err.copy(), qdd=qdd_r.copy(),
                                  contact_forces=f_r.copy(), contact_wrenches=w_r.copy(),
                                  relaxed=False, eom_residual=res_r, bound_violation=0.0,
                                  solve_time=time.perf_counter() - t_start,
                                  status="reused the optimum of looser bounds")
-        else:
-            x, relaxed, status = self._solve_hard(H, g, B, b0, Jf, drift, T, t0, lo, hi,
-                                                  tau_pos_max, tau_neg_max)
-            if x is not None:
-                shared.solution = [x, tau_pos_max.copy(), tau_neg_max.copy(), False, T @ x + t0,
-                                   None]
-        if x is None:
+        x, relaxed, status = self._solve_hard(H, g, B, b0, Jf, drift, T, t0, lo, hi,
+                                              tau_pos_max, tau_neg_max)
+        hard = x is not None
+        if not hard:
             self._relaxed_count += 1
             if self._last_relax_warning is None or t - self._last_relax_warning >= 1.0 \
                     or t < self._last_relax_warning:
@@ -477,59 +489,80 @@ class LQPController:
             status = f"{status}; relaxed: {status2}"
         solve_time = time.perf_counter() - t_start
 
-        if x is None:
+        failed = x is None
+        if failed:
             # the relaxed problem is feasible by construction; reaching here means the
             # solver failed numerically. Send the last (clipped) torques, never NaN.
             self._fallback_count += 1
             log.warning("controller: relaxed LQP failed too at t = %.3f s (%s); holding the "
                         "previous torques clipped to the bounds", t, status)
-            tau_raw = np.zeros(self.na) if self._last_tau is None else self._last_tau.copy()
             x = np.zeros(n)
-            relaxed = True
+        # M q̈ + h − Jcᵀf − J_extᵀw of the solution, rows [actuated; base]: the actuated
+        # rows are the torques the solution asks for (τ = T x + t0), the base rows ≈ 0
+        eom_rows = pb.TB @ x
+        eom_rows += pb.tb0
+        if failed:
+            tau_raw = np.zeros(na) if self._last_tau is None else self._last_tau.copy()
         else:
-            tau_raw = T @ x + t0
-        viol = float(max(0.0, (tau_raw - tau_pos_max).max(), (-tau_neg_max - tau_raw).max()))
+            tau_raw = eom_rows[:na].copy()
+        neg = -tau_neg_max
+        viol = float(max(0.0, (tau_raw - tau_pos_max).max(), (neg - tau_raw).max()))
         if viol > cfg.bound_tolerance:
             log.warning("controller: solver violated the torque bounds by %.3g N·m at t = %.3f s; "
                         "clipping (the equation-of-motion residual reports the cost)", viol, t)
-        tau = np.minimum(np.maximum(tau_raw, -tau_neg_max), tau_pos_max)   # = np.clip, cheaper
+        tau = np.minimum(np.maximum(tau_raw, neg), tau_pos_max)   # = np.clip, cheaper
         self._last_tau = tau.copy()
         qdd = x[:nv].copy()
         f = x[self.f_slice].reshape(self.nc, 3).copy()
-        res = M @ qdd + h - JcT @ x[self.f_slice] - Jext_w
-        res[self.v_idx] -= tau
-        wrenches = np.empty((2, 6))
-        for foot in (0, 1):
-            wrenches[foot] = pb.gens[foot] @ x[self.nv:][self._foot_col_slices[foot]]
-        eom = float(np.abs(res).max())
-        if not relaxed and shared.solution is not None and shared.solution[0] is x:
-            shared.solution[5] = (tau.copy(), qdd.copy(), f.copy(), wrenches.copy(), eom)
+        eom_rows[:na] -= tau                  # the residual with the torques actually sent
+        eom = float(np.abs(eom_rows).max())
+        wrenches = (pb.gen @ x[self.f_slice]).reshape(2, 6)
+        if hard:
+            shared.solution = _Solution(tau_pos_max.copy(), tau_neg_max.copy(), tau_raw,
+                                        (tau.copy(), qdd.copy(), f.copy(), wrenches.copy(), eom))
         return ControlOutput(tau=tau, task_errors=task_err.copy(), qdd=qdd, contact_forces=f,
                              contact_wrenches=wrenches, relaxed=relaxed,
                              eom_residual=eom, bound_violation=viol,
                              solve_time=solve_time, status=status)
+
+    @staticmethod
+    def _reuse(sol, tau_pos_max, tau_neg_max):
+        """The outputs of the shared hard optimum ``sol`` when its bounds contain these
+        ones and its torques satisfy them (to 1e-9 N·m), else None."""
+        if sol is None:
+            return None
+        if ((tau_pos_max <= sol.pos_max).all() and (tau_neg_max <= sol.neg_max).all()
+                and (sol.tau_raw <= tau_pos_max + 1e-9).all()
+                and (sol.tau_raw >= -tau_neg_max - 1e-9).all()):
+            return sol.outputs
+        return None
 
     def _build(self, q, v, external):
         """Kinematics, dynamics, task and constraint terms of the QP at (q, v)."""
         cfg = self.cfg
         st = self._own_state
         st.update(q, v)
-        n, nv = self.n, self.nv
+        n, nv, na = self.n, self.nv, self.na
         Jext_w = self._external_generalized(st, external)
-        Jf, drift, JcT, gens = self._contact_terms(st)
-        M, h = st.M, st.nle
-        # τ = T x + t0 (actuated rows), base rows must vanish
-        T = np.empty((self.na, n))
-        T[:, :nv] = M[self.v_idx]
-        T[:, nv:] = -JcT[self.v_idx]
-        t0 = h[self.v_idx] - Jext_w[self.v_idx]
-        B = np.empty((6, n))
-        B[:, :nv] = M[self.base_idx]
-        B[:, nv:] = -JcT[self.base_idx]
-        b0 = h[self.base_idx] - Jext_w[self.base_idx]
+        Jf, drift, JcT, gen = self._contact_terms(st)
+        # equation of motion, rows [actuated; base]: TB x + tb0 = M q̈ + h − Jcᵀf − J_extᵀw
+        rows = self._eom_rows
+        TB = np.empty((nv, n))
+        np.take(st.M, rows, axis=0, out=TB[:, :nv])
+        np.negative(JcT[rows], out=TB[:, nv:])
+        tb0 = (st.nle - Jext_w)[rows]
+        T, B, t0, b0 = TB[:na], TB[na:], tb0[:na], tb0[na:]
+        H, g, task_err = self._cost(st, T, t0)
+        lo, hi = self._acceleration_bounds(q[self.q_idx], v[self.v_idx])
+        return _Problem(state=st, H=H, g=g, TB=TB, tb0=tb0, B=B, b0=b0, Jf=Jf, drift=drift,
+                        T=T, t0=t0, lo=lo, hi=hi, JcT=JcT, Jext_w=Jext_w, task_err=task_err,
+                        corner_world=self._corner_world, sole_world=self._sole_world, gen=gen)
 
-        # cost: ½ xᵀHx + gᵀx = Σ w‖A x − b‖² (up to a constant and a factor 2); H and g
-        # are fresh arrays, owned by the returned problem
+    def _cost(self, st, T, t0):
+        """H, g of ½ xᵀHx + gᵀx = Σ w‖A x − b‖² (up to a constant and a factor 2), fresh
+        arrays owned by the problem, and the task errors (nt, 3) m, world frame."""
+        cfg = self.cfg
+        n, nv = self.n, self.nv
         H = np.empty((n, n))
         g = np.empty(n)
         if self.torque_task.weight > 0:
@@ -540,14 +573,15 @@ class LQPController:
         else:
             H[:] = 0.0
             g[:] = 0.0
-        task_err = np.zeros((len(self.task_names), 3))
+        task_err = np.empty((len(self.task_names), 3))
         # motion tasks stacked as √w A, √w b: one product for all of them
         As, bs = self._task_A, self._task_b
         r = 0
-        for task in self._motion_tasks:
+        for i, task in enumerate(self._motion_tasks):
+            task_err[i] = err = task.compute_error(st)
             if task.weight <= 0:
                 continue
-            A, b = task.residual(st, nv)
+            A, b = task.residual(st, nv, err)
             sw = np.sqrt(task.weight)
             d = len(b)
             np.multiply(A, sw, out=As[r:r + d])
@@ -571,44 +605,38 @@ class LQPController:
         if pt.weight > 0:
             g[pt.v_idx] -= pt.weight * pt.desired_acceleration(st)
         g[nv:] -= self._g_force
-        for i, task in enumerate(self.frame_tasks):
-            task_err[i] = task.compute_error(st)
-        task_err[len(self.frame_tasks)] = self.com_task.compute_error(st)
+        return H, g, task_err
 
-        # joint limits as acceleration bounds
-        hz = cfg.joint_limit_horizon
-        qa, va = q[self.q_idx], v[self.v_idx]
-        lo = 2.0 * (self.human.lower - qa - va * hz) / hz ** 2
-        hi = 2.0 * (self.human.upper - qa - va * hz) / hz ** 2
-        vmax = self.human.velocity_limit
-        lo = np.maximum(lo, (-vmax - va) / hz)
-        hi = np.minimum(hi, (vmax - va) / hz)
+    def _acceleration_bounds(self, qa, va):
+        """Joint limits as bounds on the coordinates' q̈ (rad/s²): stop within the position
+        limits and stay within the velocity limits over the horizon; (lo, hi), (na,) each.
+        Where the two cannot both hold, both bounds take their midpoint."""
+        hz = self.cfg.joint_limit_horizon
+        pos = 2.0 * (self._q_limits - qa - va * hz) / hz ** 2      # rows (lower, upper)
+        vel = (self._v_limits - va) / hz
+        lo = np.maximum(pos[0], vel[0])
+        hi = np.minimum(pos[1], vel[1])
         cross = lo > hi
         if cross.any():
             mid = 0.5 * (lo + hi)
             lo[cross] = hi[cross] = mid[cross]
-
-        return _Problem(state=st, H=H, g=g, B=B, b0=b0, Jf=Jf, drift=drift, T=T,
-                        t0=t0, lo=lo, hi=hi, M=M.copy(), h=h.copy(), JcT=JcT, Jext_w=Jext_w,
-                        task_err=task_err, corner_world=self._corner_world,
-                        sole_world=self._sole_world, gens=gens)
+        return lo, hi
 
     def _fill_common(self, qp, H, g, B, b0, T, t0, tau_pos_max, tau_neg_max):
         qp.H[:] = H
         qp.f[:] = g
         qp.A_eq[:6] = B
-        qp.b_eq[:6] = -b0
+        np.negative(b0, out=qp.b_eq[:6])
         nf = self.n_fric
         qp.C[nf:] = T
-        qp.c_up[nf:] = tau_pos_max - t0
+        np.subtract(tau_pos_max, t0, out=qp.c_up[nf:])
         qp.c_lo[nf:] = -tau_neg_max - t0
 
     def _solve_hard(self, H, g, B, b0, Jf, drift, T, t0, lo, hi, tau_pos_max, tau_neg_max):
         qp = self.qp_hard
         self._fill_common(qp, H, g, B, b0, T, t0, tau_pos_max, tau_neg_max)
-        qp.A_eq[6:, :self.nv] = Jf
-        qp.A_eq[6:, self.nv:] = 0.0
-        qp.b_eq[6:] = -drift
+        qp.A_eq[6:, :self.nv] = Jf          # (the force columns of these rows stay 0)
+        np.negative(drift, out=qp.b_eq[6:])
         qp.lb[self.v_idx] = lo
         qp.ub[self.v_idx] = hi
         r = self.solver_hard.solve()

@@ -91,7 +91,11 @@ class DaqpSolver:
 
     def _active_set(self, rows, upper):
         """Precomputed index arrays and KKT buffers of one active set (rows sorted: simple
-        bounds first, then the general rows, so the general rows are one block of E)."""
+        bounds first, then the general rows, so the general rows are one block of E).
+
+        ``K`` keeps the constant parts of ``[H Eᵀ; E 0]`` (unit entries of the active
+        bounds, the zero block) between solves; only the H and general-row blocks are
+        refreshed."""
         qp = self.qp
         n, k = qp.n, len(rows)
         bnd = np.nonzero(rows < n)[0]
@@ -103,11 +107,14 @@ class DaqpSolver:
         K = np.zeros((n + k, n + k))
         K[n + bnd, rows[bnd]] = 1.0
         K[rows[bnd], n + bnd] = 1.0
+        up_rows = np.nonzero(upper)[0]
+        lo_rows = np.nonzero(~upper)[0]
         return {"rows": rows, "upper": upper, "gen": slice(n + nb, n + k), "gen_rows": gen_rows,
                 "pos": np.nonzero(ineq & upper)[0] + n, "neg": np.nonzero(ineq & ~upper)[0] + n,
-                "K0": K, "K": np.empty_like(K), "rhs": np.empty(n + k), "z": np.empty(len(self.sense)),
-                "src_up": rows[upper], "dst_up": n + np.nonzero(upper)[0],
-                "src_lo": rows[~upper], "dst_lo": n + np.nonzero(~upper)[0]}
+                "K": K, "KT": K.T, "Ktop_y": K[:n, n:], "rhs": np.empty(n + k),
+                "z": np.empty(len(self.sense)),
+                "src_up": rows[up_rows], "dst_up": n + up_rows,
+                "src_lo": rows[lo_rows], "dst_lo": n + lo_rows}
 
     def _kkt(self, act):
         """KKT point x of the active set ``act`` (its multipliers in ``act["y"]``), or None
@@ -116,7 +123,6 @@ class DaqpSolver:
         qp = self.qp
         n = qp.n
         K, rhs, gen = act["K"], act["rhs"], act["gen"]
-        np.copyto(K, act["K0"])            # the unit rows of active bounds, zero block
         K[:n, :n] = qp.H
         Ag = qp.A[act["gen_rows"]]
         K[gen, :n] = Ag
@@ -124,8 +130,9 @@ class DaqpSolver:
         np.negative(qp.f, out=rhs[:n])
         rhs[act["dst_up"]] = qp.upper[act["src_up"]]
         rhs[act["dst_lo"]] = qp.lower[act["src_lo"]]
-        # K is symmetric: its C-ordered buffer is the Fortran-ordered K, factorised in place
-        _, _, sol, info = self._gesv(K.T, rhs, overwrite_a=1)
+        # K is symmetric: its C-ordered buffer is the Fortran-ordered K (LAPACK factorises
+        # a copy, K stays for the residual below)
+        _, _, sol, info = self._gesv(act["KT"], rhs)
         if info != 0:
             return None
         # multipliers: L = ½xᵀHx + fᵀx + yᵀ(Ex − e); an active upper side needs y ≥ 0,
@@ -145,11 +152,9 @@ class DaqpSolver:
         # singular K (linearly dependent active rows) that LU did not flag
         y = sol[n:]
         Hx = qp.H @ x
-        r = Hx + qp.f
-        r += Ag.T @ y[gen.start - n:]
-        nb = gen.start - n
-        if nb:
-            r[act["rows"][:nb]] += y[:nb]
+        r = act["Ktop_y"] @ y
+        r += Hx
+        r += qp.f
         if not np.abs(r).max() <= 1e-8 * max(1.0, np.abs(Hx).max(), np.abs(qp.f).max()):
             return None
         act["y"] = y

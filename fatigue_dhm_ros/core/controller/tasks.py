@@ -24,7 +24,7 @@ class KinematicState:
         self.data = data
         self.nv = model.nv
         self._a0 = np.zeros(model.nv)
-        self.M = np.zeros((model.nv, model.nv))
+        self.M = None
         self._lmask = np.tril(np.ones((model.nv, model.nv), dtype=bool), -1)
         self.q = None
         self.v = None
@@ -33,14 +33,16 @@ class KinematicState:
         m, d = self.model, self.data
         self.q, self.v = q, v
         pin.computeAllTerms(m, d, q, v)                  # M, nle, joint Jacobians, com, Jcom
-        self.M[:] = d.M                                  # crba fills the upper triangle
-        np.copyto(self.M, d.M.T, where=self._lmask)
-        self.nle = d.nle.copy()
-        self.Jcom = d.Jcom.copy()
-        self.com = d.com[0].copy()
-        self.vcom = d.vcom[0].copy()
+        self.M = d.M                                     # crba fills the upper triangle
+        np.copyto(self.M, self.M.T, where=self._lmask)   # mirror it (pinocchio reads only the upper)
         pin.centerOfMass(m, d, q, v, self._a0)           # second-order FK with q̈ = 0
-        self.acom_drift = d.acom[0].copy()
+        # views into data (valid until the next update; centerOfMass recomputed com, vcom
+        # with the same values and left nle, Jcom as they were)
+        self.nle = d.nle
+        self.Jcom = d.Jcom
+        self.com = d.com[0]
+        self.vcom = d.vcom[0]
+        self.acom_drift = d.acom[0]
         pin.updateFramePlacements(m, d)
 
     def frame_jacobian(self, fid):
@@ -70,8 +72,9 @@ class Task:
         self.kp = float(kp)
         self.kd = 2.0 * np.sqrt(self.kp) if kd is None else float(kd)   # critical damping
 
-    def residual(self, state: KinematicState, n: int):
-        """(A, b) with cost weight·‖A x − b‖², A of width n."""
+    def residual(self, state: KinematicState, n: int, error=None):
+        """(A, b) with cost weight·‖A x − b‖², A of width n; ``error``: the value of
+        ``compute_error(state)`` when the caller has it already (motion tasks)."""
         raise NotImplementedError
 
 
@@ -100,16 +103,18 @@ class FramePositionTask(Task):
     def compute_jacobian(self, state):
         return state.frame_jacobian(self.frame_id)
 
-    def residual(self, state, n):
+    def residual(self, state, n, error=None):
         J = self.compute_jacobian(state)
         drift = state.frame_drift(self.frame_id)
         vel = J @ state.v
+        if error is None:
+            error = self.compute_error(state)
         if self.dim == 3 and n == state.nv:          # the controller's fast path: a view
-            return J[:3], -self.kp * self.compute_error(state) - self.kd * vel[:3] - drift[:3]
+            return J[:3], -self.kp * error - self.kd * vel[:3] - drift[:3]
         A = np.zeros((self.dim, n))
         b = np.empty(self.dim)
         A[:3, :state.nv] = J[:3]
-        b[:3] = -self.kp * self.compute_error(state) - self.kd * vel[:3] - drift[:3]
+        b[:3] = -self.kp * error - self.kd * vel[:3] - drift[:3]
         if self.dim == 6:
             s = np.sqrt(self.orientation_weight / self.weight) if self.weight > 0 else 0.0
             A[3:, :state.nv] = s * J[3:]
@@ -133,8 +138,10 @@ class ComTask(Task):
     def compute_jacobian(self, state):
         return state.Jcom
 
-    def residual(self, state, n):
-        b = -self.kp * self.compute_error(state) - self.kd * state.vcom - state.acom_drift
+    def residual(self, state, n, error=None):
+        if error is None:
+            error = self.compute_error(state)
+        b = -self.kp * error - self.kd * state.vcom - state.acom_drift
         if n == state.nv:
             return state.Jcom, b
         A = np.zeros((3, n))
@@ -160,7 +167,7 @@ class PostureTask(Task):
     def desired_acceleration(self, state):
         return -self.kp * self.compute_error(state) - self.kd * state.v[self.v_idx]
 
-    def residual(self, state, n):
+    def residual(self, state, n, error=None):
         A = np.zeros((self.dim, n))
         A[np.arange(self.dim), self.v_idx] = 1.0
         return A, self.desired_acceleration(state)
@@ -178,7 +185,7 @@ class ForceRegularizationTask(Task):
         self.ref[2::3] = reference_normal
         self.dim = 3 * n_contacts
 
-    def residual(self, state, n):
+    def residual(self, state, n, error=None):
         A = np.zeros((self.dim, n))
         A[:, n - self.dim:] = np.eye(self.dim)
         return A, self.ref.copy()
