@@ -71,15 +71,17 @@ STAGES = ("physics_node", "dummy_controller_node", "strength_estimator_node", "f
           "constrained_controller_node")
 GRAPH: dict[str, tuple[tuple[str, ...], tuple[str, ...]]] = {
     "physics_node": ((M.TORQUE_COMMAND,),
-                     (M.CLOCK, M.JOINT_STATES, M.BASE_STATE, M.CONTACT_WRENCHES, M.EXTERNAL_WRENCH)),
+                     (M.JOINT_STATES, M.BASE_STATE, M.EXTERNAL_WRENCH, M.CLOCK, M.CONTACT_WRENCHES)),
     "dummy_controller_node": ((M.JOINT_STATES, M.BASE_STATE, M.EXTERNAL_WRENCH), (M.DESIRED_TORQUE,)),
     "strength_estimator_node": ((M.JOINT_STATES,), (M.MAX_TORQUE,)),
-    "fatigue_node": ((M.DESIRED_TORQUE, M.MAX_TORQUE), (M.FATIGUE_STATE, M.FATIGUED_MAX_TORQUE)),
+    "fatigue_node": ((M.DESIRED_TORQUE, M.MAX_TORQUE), (M.FATIGUED_MAX_TORQUE, M.FATIGUE_STATE)),
     "constrained_controller_node": ((M.JOINT_STATES, M.BASE_STATE, M.EXTERNAL_WRENCH, M.FATIGUED_MAX_TORQUE),
                                     (M.TORQUE_COMMAND, M.TASK_ERRORS)),
     "recorder_node": (tuple(M.TOPICS), ()),
 }
-"""role -> (input topics, output topics): the lock-step graph of DESIGN.md."""
+"""role -> (input topics, output topics): the lock-step graph of DESIGN.md. Outputs are
+published in this order: first what the next stage of the loop waits for, then what only
+the recorder reads (a publish to several readers costs about 0.1 ms on 2 cores)."""
 
 
 class StageFailure(RuntimeError):
