@@ -310,3 +310,68 @@ def test_orientation_task_drives_the_rotation_error_back(human):
     assert np.linalg.norm(e_rot) > 0.1
     alpha = c.state.frame_jacobian(task.frame_id)[3:] @ out.qdd + c.state.frame_drift(task.frame_id)[3:]
     np.testing.assert_allclose(alpha, -task.kp * e_rot, rtol=0.05, atol=0.05 * task.kp * 0.1)
+
+
+def _native_daqp(qp, sense):
+    """The DenseQP solved by native DAQP alone (no active-set reuse, no KKT re-solve)."""
+    import daqp
+    qp.sync_equalities()
+    x, _, flag, _ = daqp.solve(qp.H, qp.f, qp.A, qp.upper, qp.lower, sense, primal_tol=1e-12)
+    assert flag >= 1
+    return np.array(x)
+
+
+def test_active_set_fast_path_equals_daqp_and_falls_back_when_not_optimal(human):
+    """DaqpSolver tries the previous optimal active set by one KKT solve. On a new state
+    with the same active set it must be taken and equal DAQP's own optimum; when a
+    tighter torque bound makes that set's KKT point infeasible it must fall back to DAQP
+    (and again equal DAQP's optimum, now on the bound)."""
+    q, v = _random_state(human, 7)
+    ext = [("grip_r", np.array([0.0, -15.0, 0.0, 0.0, 0.0, 0.0]))]
+    nominal = human.effort_limit
+    c = LQPController.from_params({}, human, q, share=False)
+    solver, qp = c.solver_hard, c.qp_hard
+    c.solve(q, v, 0.0, nominal, nominal, ext)            # DAQP: sets the active set
+    scale = np.abs(_native_daqp(qp, solver.sense)).max()
+    fast = solver.fast_solves
+    v2 = v + 1e-3
+    out = c.solve(q, v2, 0.01, nominal, nominal, ext)
+    assert solver.fast_solves == fast + 1, out.status     # the previous set was verified
+    x = np.r_[out.qdd, out.contact_forces.ravel()]
+    np.testing.assert_allclose(x, _native_daqp(qp, solver.sense), atol=1e-9 * scale)
+    tight = nominal.copy()
+    tight[I_ADD] = 2.0                                    # binds: demand ≈ 4.3 N·m
+    out = c.solve(q, v2, 0.01, tight, nominal, ext)
+    assert solver.fast_solves == fast + 1, out.status     # fell back to DAQP
+    x = np.r_[out.qdd, out.contact_forces.ravel()]
+    np.testing.assert_allclose(x, _native_daqp(qp, solver.sense), atol=1e-9 * scale)
+    assert out.tau[I_ADD] == pytest.approx(2.0, abs=1e-6)
+
+
+def test_reported_residual_and_wrenches_match_the_equation_of_motion(human):
+    """eom_residual and the foot wrenches come from the stacked equation-of-motion rows and
+    the block force generator; recompute both from M, h, Jc, J_ext of pinocchio directly."""
+    q, v = _random_state(human, 8)
+    w = np.array([0.0, -15.0, 0.0, 0.0, 0.0, 0.0])
+    c = LQPController.from_params({}, human, q, share=False)
+    tight = human.effort_limit.copy()
+    tight[I_ADD] = 2.0
+    out = c.solve(q, v, 0.0, tight, human.effort_limit, [("grip_r", w)])
+    m, d = human.model, human.model.createData()
+    M = pin.crba(m, d, q)
+    M = np.triu(M) + np.triu(M, 1).T
+    h = pin.nonLinearEffects(m, d, q, v)
+    pin.computeJointJacobians(m, d, q)
+    pin.updateFramePlacements(m, d)
+    jac = lambda f: pin.getFrameJacobian(m, d, f, pin.LOCAL_WORLD_ALIGNED)   # noqa: E731
+    corners = [m.getFrameId(names.corner_frame(s, cn)) for s in names.SIDES for cn in names.FOOT_CORNERS]
+    JcT_f = sum(jac(f)[:3].T @ out.contact_forces[i] for i, f in enumerate(corners))
+    res = M @ out.qdd + h - JcT_f - jac(m.getFrameId("grip_r")).T @ w
+    res[human.coord_v_idx] -= out.tau
+    assert out.eom_residual == pytest.approx(np.abs(res).max(), abs=1e-9)
+    for k, side in enumerate(names.SIDES):
+        o = d.oMf[m.getFrameId(names.sole_frame(side))].translation
+        f = out.contact_forces[4 * k:4 * k + 4]
+        pos = np.array([d.oMf[i].translation for i in corners[4 * k:4 * k + 4]])
+        np.testing.assert_allclose(out.contact_wrenches[k], np.r_[f.sum(0), np.cross(pos - o, f).sum(0)],
+                                   atol=1e-9)

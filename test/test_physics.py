@@ -237,3 +237,45 @@ def test_contact_step_agrees_with_pinocchio_admm(human, monkeypatch):
     np.testing.assert_allclose(ours, theirs, rtol=1e-4, atol=1e-6 * np.abs(ours).max())
     assert np.abs(G @ lam + g).max() < 1e-8          # sticking: no corner velocity
     assert lam.reshape(nc, 3)[:, 2].sum() > 0.5 * human.mass * G0 * p.h   # carries the body
+
+
+def test_contact_problem_rows_match_corner_jacobians(human, monkeypatch):
+    """The Delassus matrix and free velocity the substep hands to DAQP, built from the two
+    sole Jacobians and the corner map, equal those from pinocchio's own corner-frame
+    Jacobians (rows: normals of the corners in reach, then x, y of each), for all corners
+    in reach and for a subset (the row gather of the other branch)."""
+    import fatigue_dhm_ros.core.physics as P
+    q0 = human.standing_configuration({"elbow_flex_r": 1.57})
+    p = Physics.from_params({}, human, q0)
+    m, d = p.model, p.model.createData()
+    pin.computeJointJacobians(m, d, p.q)
+    pin.updateFramePlacements(m, d)
+    Jc = np.array([pin.getFrameJacobian(m, d, m.getFrameId(names.corner_frame(s, c)),
+                                        pin.LOCAL_WORLD_ALIGNED)[:3]
+                   for s in names.SIDES for c in names.FOOT_CORNERS])      # (8, 3, nv)
+    Minv = pin.computeMinverse(m, d, p.q)
+    Minv = np.triu(Minv) + np.triu(Minv, 1).T
+    cap = {}
+    real = P.daqp.solve
+
+    def spy(G, g, *a, **k):
+        cap.update(G=G.copy())
+        return real(G, g, *a, **k)
+
+    monkeypatch.setattr(P.daqp, "solve", spy)
+    for active in (np.arange(8), np.array([0, 2, 3, 5, 6])):
+        dist = p.cfg.contact_distance
+        heights = np.array([d.oMf[m.getFrameId(names.corner_frame(s, c))].translation[2]
+                            for s in names.SIDES for c in names.FOOT_CORNERS])
+        lift = np.where(np.isin(np.arange(8), active), 0.0, 10.0 * dist)
+        monkeypatch.setattr(p, "_update_corners",
+                            lambda real_update=P.Physics._update_corners.__get__(p): real_update() + lift)
+        p.q, p.v = q0.copy(), np.zeros(m.nv)
+        p.step(np.zeros(36))
+        rows = np.concatenate([Jc[active, 2], Jc[active, :2].reshape(-1, m.nv)])
+        G = rows @ Minv @ rows.T
+        nc = len(active)
+        reg = p.cfg.contact_regularization * (np.trace(G) / (3 * nc) + 1e-12)
+        np.testing.assert_allclose(cap["G"], G + reg * np.eye(3 * nc), rtol=1e-10, atol=1e-12)
+        assert np.all(p.corner_forces()[np.setdiff1d(np.arange(8), active)] == 0.0)
+        assert np.all(heights[active] < dist)

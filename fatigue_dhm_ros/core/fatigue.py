@@ -354,7 +354,7 @@ class FatigueModel:
             raise ValueError(f"target_load must have shape {self.units.shape}, got {tl.shape}")
         if not np.isfinite(tl).all():
             raise ValueError("target_load has non-finite values")
-        if self._any_imposed or self._not_fatigued.any():
+        if self._any_imposed or self._some_not_fatigued:
             tl = tl.copy()
             if self._any_imposed:
                 on = self.time >= self.config.imposed_start - 1e-12

@@ -233,7 +233,8 @@ class Physics:
         if extra_wrench is not None:
             self.schedule.set_inputs(np.asarray(extra_wrench, dtype=float).reshape(-1, 6))
         tau36 = np.asarray(tau36, dtype=float).reshape(-1)
-        if tau36.shape != (len(names.COORDINATES),) or not np.isfinite(tau36).all():
+        if tau36.shape != (len(names.COORDINATES),) or (
+                not math.isfinite(float(tau36.sum())) and not np.isfinite(tau36).all()):
             raise ValueError(f"tau must be {len(names.COORDINATES)} finite numbers, got shape {tau36.shape}")
         self._tau_gen[self._vidx] = tau36          # the base rows stay 0 (unactuated)
         self._wrench_acc[:] = 0.0
@@ -258,11 +259,11 @@ class Physics:
         self._check()
 
     def _external_generalized(self, ext) -> np.ndarray:
+        """Σ Jᵀw (nv,) of the external wrenches ``ext`` (nb, 6), world frame at the frame
+        origins (LOCAL_WORLD_ALIGNED Jacobians of the current joint placements)."""
         out = np.zeros(self.model.nv)
-        if not ext.any():
-            return out
-        for fid, w in zip(self._ext_ids, ext):
-            if np.any(w):
+        for fid, w, on in zip(self._ext_ids, ext, ext.any(axis=1)):
+            if on:
                 pin.updateFramePlacement(self.model, self.data, fid)
                 J = pin.getFrameJacobian(self.model, self.data, fid, pin.LOCAL_WORLD_ALIGNED)
                 out += J.T @ w

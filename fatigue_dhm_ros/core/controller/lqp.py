@@ -192,11 +192,12 @@ class _Problem:
 
 @dataclass
 class _Solution:
-    """The hard optimum of a shared state: its bounds (N·m magnitudes), the torques it
-    asks for before clipping, and its outputs (τ, q̈, corner forces, wrenches, residual)."""
-    pos_max: np.ndarray
-    neg_max: np.ndarray
-    tau_raw: np.ndarray
+    """The hard optimum of a shared state: its bounds [tau_pos_max; tau_neg_max] (N·m
+    magnitudes), the torques it asks for before clipping as [τ; −τ] (so both sides of
+    a bound test are one comparison), and its outputs (τ, q̈, corner forces, wrenches,
+    residual)."""
+    bounds: np.ndarray
+    tau_pm: np.ndarray
     outputs: tuple
 
 
@@ -314,8 +315,10 @@ class LQPController:
         self._shared = entry
         self._foot_corners = [np.nonzero(self.corner_foot == f)[0] for f in (0, 1)]
         self._frame_ids: dict[str, int] = {}
-        self._torque_w = (config.torque_weight
-                          / np.maximum(np.asarray(human.effort_limit), 1.0) ** 2)[:, None]
+        # √w / s_i of the torque regularisation (rows W^½ T of the least-squares system)
+        self._torque_sw = (np.sqrt(config.torque_weight)
+                           / np.maximum(np.asarray(human.effort_limit, dtype=float), 1.0))
+        self._torque_sw_col = self._torque_sw[:, None]
         # force generator of one foot: rows (f; m), 3 columns per corner: [I; [r]×]
         k = len(self._foot_corners[0])
         self._gen_template = np.zeros((6, 3 * k))
@@ -356,8 +359,8 @@ class LQPController:
         self._v_limits = np.array([-vmax, vmax])
         self._motion_tasks = list(self.frame_tasks) + [self.com_task]
         nrows = sum(6 for _ in self.frame_tasks) + 3
-        self._task_A = np.empty((nrows, self.nv))
-        self._task_b = np.empty(nrows)
+        self._lsq_R = np.zeros((self.na + nrows, self.n))
+        self._lsq_rho = np.zeros(self.na + nrows)
         self._diag_key = None
 
     @classmethod
@@ -379,7 +382,7 @@ class LQPController:
         """Σ J_frameᵀ w over the external wrenches (LOCAL_WORLD_ALIGNED Jacobians)."""
         out = np.zeros(self.nv)
         for frame, w in external:
-            if w.shape != (6,) or not np.isfinite(w).all():
+            if w.shape != (6,) or (not math.isfinite(float(w.sum())) and not np.isfinite(w).all()):
                 raise ValueError(f"external wrench on '{frame}' must be 6 finite numbers")
             if not w.any():
                 continue
@@ -434,13 +437,13 @@ class LQPController:
             raise ValueError(f"torque bounds must have shape ({self.na},)")
         # one finiteness test of the sums (a NaN/inf anywhere makes it fail); the per-array
         # test below names the culprit (and passes when the sum merely overflowed)
-        if not math.isfinite(float(q.sum()) + float(v.sum()) + float(tau_pos_max.sum())
-                             + float(tau_neg_max.sum())):
+        bounds = np.concatenate((tau_pos_max, tau_neg_max))
+        if not math.isfinite(float(q.sum()) + float(v.sum()) + float(bounds.sum())):
             for nm, arr in (("q", q), ("v", v), ("tau_pos_max", tau_pos_max),
                             ("tau_neg_max", tau_neg_max)):
                 if not np.isfinite(arr).all():
                     raise ValueError(f"controller input {nm} is not finite")
-        if tau_pos_max.min() < 0 or tau_neg_max.min() < 0:
+        if bounds.min() < 0:
             raise ValueError("torque bound magnitudes must be >= 0")
 
         external = [(f, np.asarray(w, dtype=float)) for f, w in (external or ())]
@@ -461,7 +464,7 @@ class LQPController:
         task_err = pb.task_err
 
         t_start = time.perf_counter()
-        reused = self._reuse(shared.solution, tau_pos_max, tau_neg_max)
+        reused = self._reuse(shared.solution, bounds)
         if reused is not None:
             # the optimum under looser bounds satisfies these tighter ones: it is optimal
             # here too (strictly convex QP, smaller feasible set that still contains it)
@@ -518,7 +521,7 @@ class LQPController:
         eom = float(np.abs(eom_rows).max())
         wrenches = (pb.gen @ x[self.f_slice]).reshape(2, 6)
         if hard:
-            shared.solution = _Solution(tau_pos_max.copy(), tau_neg_max.copy(), tau_raw,
+            shared.solution = _Solution(bounds, np.concatenate((tau_raw, -tau_raw)),
                                         (tau.copy(), qdd.copy(), f.copy(), wrenches.copy(), eom))
         return ControlOutput(tau=tau, task_errors=task_err.copy(), qdd=qdd, contact_forces=f,
                              contact_wrenches=wrenches, relaxed=relaxed,
@@ -526,14 +529,11 @@ class LQPController:
                              solve_time=solve_time, status=status)
 
     @staticmethod
-    def _reuse(sol, tau_pos_max, tau_neg_max):
-        """The outputs of the shared hard optimum ``sol`` when its bounds contain these
-        ones and its torques satisfy them (to 1e-9 N·m), else None."""
-        if sol is None:
-            return None
-        if ((tau_pos_max <= sol.pos_max).all() and (tau_neg_max <= sol.neg_max).all()
-                and (sol.tau_raw <= tau_pos_max + 1e-9).all()
-                and (sol.tau_raw >= -tau_neg_max - 1e-9).all()):
+    def _reuse(sol, bounds):
+        """The outputs of the shared hard optimum ``sol`` when its bounds contain
+        ``bounds`` ([tau_pos_max; tau_neg_max]) and its torques satisfy them (to 1e-9 N·m),
+        else None."""
+        if sol is not None and (bounds <= sol.bounds).all() and (sol.tau_pm <= bounds + 1e-9).all():
             return sol.outputs
         return None
 
@@ -560,36 +560,31 @@ class LQPController:
 
     def _cost(self, st, T, t0):
         """H, g of ½ xᵀHx + gᵀx = Σ w‖A x − b‖² (up to a constant and a factor 2), fresh
-        arrays owned by the problem, and the task errors (nt, 3) m, world frame."""
+        arrays owned by the problem, and the task errors (nt, 3) m, world frame.
+
+        The torque regularisation (w Σ (τ_i / s_i)², τ = T x + t0) and the motion tasks
+        are the rows of one least-squares system ‖R x + ρ‖² (R = [W^½ T; √w A], ρ = [W^½ t0;
+        −√w b]), so H = RᵀR and g = Rᵀρ are one product each; the diagonal terms
+        (regularisation, posture, corner forces) are added after."""
         cfg = self.cfg
-        n, nv = self.n, self.nv
-        H = np.empty((n, n))
-        g = np.empty(n)
-        if self.torque_task.weight > 0:
-            # w Σ (τ_i / s_i)², τ = T x + t0  ->  H = Tᵀ W T, g = Tᵀ W t0
-            WT = self._torque_w * T
-            np.dot(T.T, WT, out=H)
-            np.dot(WT.T, t0, out=g)
-        else:
-            H[:] = 0.0
-            g[:] = 0.0
+        n, nv, na = self.n, self.nv, self.na
+        R, rho = self._lsq_R, self._lsq_rho
+        np.multiply(T, self._torque_sw_col, out=R[:na])
+        np.multiply(t0, self._torque_sw, out=rho[:na])
         task_err = np.empty((len(self.task_names), 3))
-        # motion tasks stacked as √w A, √w b: one product for all of them
-        As, bs = self._task_A, self._task_b
-        r = 0
+        r = na
         for i, task in enumerate(self._motion_tasks):
             task_err[i] = err = task.compute_error(st)
             if task.weight <= 0:
                 continue
             A, b = task.residual(st, nv, err)
-            sw = np.sqrt(task.weight)
+            sw = math.sqrt(task.weight)
             d = len(b)
-            np.multiply(A, sw, out=As[r:r + d])
-            np.multiply(b, sw, out=bs[r:r + d])
+            np.multiply(A, sw, out=R[r:r + d, :nv])    # (the force columns stay 0)
+            np.multiply(b, -sw, out=rho[r:r + d])
             r += d
-        if r:
-            H[:nv, :nv] += As[:r].T @ As[:r]
-            g[:nv] -= As[:r].T @ bs[:r]
+        H = np.dot(R[:r].T, R[:r])
+        g = np.dot(R[:r].T, rho[:r])
         pt = self.posture_task
         ft = self.force_task
         key = (pt.weight, ft.weight, cfg.regularization, ft.ref.tobytes())

@@ -112,7 +112,7 @@ class DaqpSolver:
         return {"rows": rows, "upper": upper, "gen": slice(n + nb, n + k), "gen_rows": gen_rows,
                 "pos": np.nonzero(ineq & upper)[0] + n, "neg": np.nonzero(ineq & ~upper)[0] + n,
                 "K": K, "KT": K.T, "Ktop_y": K[:n, n:], "rhs": np.empty(n + k),
-                "z": np.empty(len(self.sense)),
+                "z": np.empty(len(self.sense)), "terms": np.empty((3, n)),
                 "src_up": rows[up_rows], "dst_up": n + up_rows,
                 "src_lo": rows[lo_rows], "dst_lo": n + lo_rows}
 
@@ -151,11 +151,15 @@ class DaqpSolver:
         # stationarity H x + f + Eᵀy = 0 to rounding: guards against a numerically
         # singular K (linearly dependent active rows) that LU did not flag
         y = sol[n:]
-        Hx = qp.H @ x
-        r = act["Ktop_y"] @ y
+        terms = act["terms"]                # rows: H x, f, H x + f + Eᵀy
+        Hx, r = terms[0], terms[2]
+        np.dot(qp.H, x, out=Hx)
+        terms[1] = qp.f
+        np.dot(act["Ktop_y"], y, out=r)
         r += Hx
         r += qp.f
-        if not np.abs(r).max() <= 1e-8 * max(1.0, np.abs(Hx).max(), np.abs(qp.f).max()):
+        size = np.abs(terms).max(axis=1)
+        if not size[2] <= 1e-8 * max(1.0, size[0], size[1]):
             return None
         act["y"] = y
         return x
@@ -174,7 +178,8 @@ class DaqpSolver:
             x = self._kkt(self._active)
             if x is not None:
                 self.fast_solves += 1
-                return SolveResult(x.copy(), True, "daqp exit flag 1 (previous active set "
+                # (x: a view of the fresh solution array of this solve, not copied)
+                return SolveResult(x, True, "daqp exit flag 1 (previous active set "
                                    "verified optimal by its KKT point)", 0)
             kw["dual_start"] = self._dual_start()
         elif self.warm_start and self._lam is not None:
