@@ -309,10 +309,10 @@ class Physics:
     def _free_velocity(self, tau, ext):
         """M⁻¹ (full, symmetric) and the contact-free velocity v + h M⁻¹(τ − nle + Jᵀw)."""
         m, d = self.model, self.data
-        pin.computeJointJacobians(m, d, self.q)       # forward kinematics + joint Jacobians
-        pin.nonLinearEffects(m, d, self.q, self.v)
         Minv = pin.computeMinverse(m, d, self.q)      # a fresh array; upper triangle valid
         np.copyto(Minv, Minv.T, where=self._lower)
+        pin.computeJointJacobians(m, d)               # at the placements computeMinverse left
+        pin.nonLinearEffects(m, d, self.q, self.v)
         rhs = tau - d.nle
         if ext.any():
             rhs += self._external_generalized(ext)

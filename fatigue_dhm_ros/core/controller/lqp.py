@@ -35,6 +35,7 @@ import time
 from dataclasses import dataclass, field
 
 import numpy as np
+from scipy.linalg.blas import dgemm as _dgemm
 
 from .. import names
 from ..params import ParamReader, ParameterError
@@ -583,7 +584,11 @@ class LQPController:
             np.multiply(A, sw, out=R[r:r + d, :nv])    # (the force columns stay 0)
             np.multiply(b, -sw, out=rho[r:r + d])
             r += d
-        H = np.dot(R[:r].T, R[:r])
+        # H = RᵀR by BLAS gemm: numpy's dot/matmul take syrk for an array times its own
+        # transpose, about twice as slow at this size (45 × 66) with OpenBLAS. gemm(Rᵀ, Rᵀ,
+        # trans_b) is RᵀR in Fortran order (Rᵀ: a Fortran-ordered view of R); its transpose
+        # is the same matrix, C-ordered
+        H = _dgemm(1.0, R[:r].T, R[:r].T, trans_b=1).T
         g = np.dot(R[:r].T, rho[:r])
         pt = self.posture_task
         ft = self.force_task

@@ -23,7 +23,6 @@ class KinematicState:
         self.model = model
         self.data = data
         self.nv = model.nv
-        self._a0 = np.zeros(model.nv)
         self.M = None
         self._lmask = np.tril(np.ones((model.nv, model.nv), dtype=bool), -1)
         self.q = None
@@ -32,12 +31,13 @@ class KinematicState:
     def update(self, q, v):
         m, d = self.model, self.data
         self.q, self.v = q, v
-        pin.computeAllTerms(m, d, q, v)                  # M, nle, joint Jacobians, com, Jcom
+        # M, nle, joint Jacobians, com, vcom, Jcom, and the spatial accelerations of the
+        # bodies at q̈ = 0 (its RNEA pass), which J̇q̇ of the frames and of the CoM need
+        pin.computeAllTerms(m, d, q, v)
         self.M = d.M                                     # crba fills the upper triangle
         np.copyto(self.M, self.M.T, where=self._lmask)   # mirror it (pinocchio reads only the upper)
-        pin.centerOfMass(m, d, q, v, self._a0)           # second-order FK with q̈ = 0
-        # views into data (valid until the next update; centerOfMass recomputed com, vcom
-        # with the same values and left nle, Jcom as they were)
+        pin.centerOfMass(m, d, pin.KinematicLevel.ACCELERATION, True)   # a_com at q̈ = 0
+        # views into data (valid until the next update)
         self.nle = d.nle
         self.Jcom = d.Jcom
         self.com = d.com[0]
