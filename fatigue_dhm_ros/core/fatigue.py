@@ -372,7 +372,11 @@ class FatigueModel:
     def state(self) -> np.ndarray:
         """(36, 2, 3): MA, MR, MF per coordinate and direction (names.COMPARTMENTS)."""
         u = self.units
-        return np.stack([u.ma, u.mr, u.mf], axis=-1)
+        out = np.empty(u.shape + (3,))           # a fresh array (= np.stack(..., axis=-1))
+        out[..., 0] = u.ma
+        out[..., 1] = u.mr
+        out[..., 2] = u.mf
+        return out
 
     @property
     def capacity(self) -> np.ndarray:

@@ -120,6 +120,9 @@ class Physics:
         self._vidx = np.asarray(human.coord_v_idx, dtype=int)
         self._vel_limit = config.velocity_limit_factor * np.asarray(human.velocity_limit, dtype=float)
         self._z0 = float(q0[2])
+        # |v| bound of every velocity entry: pelvis twist (the first 6), then coordinates
+        self._v_bound = np.full(m.nv, config.max_base_velocity)
+        self._v_bound[self._vidx] = self._vel_limit
         self._tau_gen = np.zeros(m.nv)
 
         def fid(name):
@@ -421,22 +424,26 @@ class Physics:
         if not math.isfinite(float(self.q.sum()) + float(self.v.sum())) and not (
                 np.isfinite(self.q).all() and np.isfinite(self.v).all()):
             raise SimulationDiverged(f"physics diverged at {where()}: NaN/inf in the state")
-        vj = np.abs(self.v[self._vidx])
-        if (vj > self._vel_limit).any():
-            i = int(np.argmax(vj > self._vel_limit))
-            raise SimulationDiverged(
-                f"physics diverged at {where()}: |velocity| of {names.COORDINATES[i]} = "
-                f"{vj[i]:.1f} rad/s exceeds {self._vel_limit[i]:.1f} "
-                f"(physics.velocity_limit_factor × velocity limit)")
-        vb = np.abs(self.v[:6]).max()
-        if vb > self.cfg.max_base_velocity:
-            raise SimulationDiverged(f"physics diverged at {where()}: pelvis velocity {vb:.1f} "
-                                     f"exceeds physics.max_base_velocity = {self.cfg.max_base_velocity}")
+        if (np.abs(self.v) > self._v_bound).any():      # one test for all velocities
+            self._raise_velocity(where())
         z = self.q[2]
         if z < self.cfg.min_pelvis_height_ratio * self._z0:
             raise SimulationDiverged(
                 f"physics diverged at {where()}: the pelvis fell to z = {z:.3f} m (below "
                 f"{self.cfg.min_pelvis_height_ratio} × initial {self._z0:.3f} m)")
+
+    def _raise_velocity(self, where: str) -> None:
+        """Name the velocity over its bound (a coordinate first, else the pelvis) and raise."""
+        vj = np.abs(self.v[self._vidx])
+        if (vj > self._vel_limit).any():
+            i = int(np.argmax(vj > self._vel_limit))
+            raise SimulationDiverged(
+                f"physics diverged at {where}: |velocity| of {names.COORDINATES[i]} = "
+                f"{vj[i]:.1f} rad/s exceeds {self._vel_limit[i]:.1f} "
+                f"(physics.velocity_limit_factor × velocity limit)")
+        vb = np.abs(self.v[:6]).max()
+        raise SimulationDiverged(f"physics diverged at {where}: pelvis velocity {vb:.1f} "
+                                 f"exceeds physics.max_base_velocity = {self.cfg.max_base_velocity}")
 
     # ------------------------------------------------------------------ diagnostics
     def kinetic_energy(self) -> float:

@@ -50,6 +50,14 @@ class DenseQP:
         self.lower[self.n:self.n + self.ne] = self.b_eq
 
 
+def _as_slice(idx: np.ndarray):
+    """``idx`` as a slice when it is a non-empty contiguous increasing range (views instead
+    of gathers), else unchanged."""
+    if len(idx) and np.array_equal(idx, np.arange(idx[0], idx[-1] + 1)):
+        return slice(int(idx[0]), int(idx[-1]) + 1)
+    return idx
+
+
 class SolveResult:
     __slots__ = ("x", "ok", "status", "iterations")
 
@@ -100,21 +108,20 @@ class DaqpSolver:
         n, k = qp.n, len(rows)
         bnd = np.nonzero(rows < n)[0]
         nb = len(bnd)
-        gen_rows = rows[nb:] - n
-        if len(gen_rows) and np.array_equal(gen_rows, np.arange(gen_rows[0], gen_rows[-1] + 1)):
-            gen_rows = slice(int(gen_rows[0]), int(gen_rows[-1]) + 1)
+        gen_rows = _as_slice(rows[nb:] - n)
         ineq = (rows < n) | (rows >= n + qp.ne)
         K = np.zeros((n + k, n + k))
         K[n + bnd, rows[bnd]] = 1.0
         K[rows[bnd], n + bnd] = 1.0
         up_rows = np.nonzero(upper)[0]
         lo_rows = np.nonzero(~upper)[0]
+        src_up, dst_up = _as_slice(rows[up_rows]), _as_slice(n + up_rows)
+        src_lo, dst_lo = _as_slice(rows[lo_rows]), _as_slice(n + lo_rows)
         return {"rows": rows, "upper": upper, "gen": slice(n + nb, n + k), "gen_rows": gen_rows,
                 "pos": np.nonzero(ineq & upper)[0] + n, "neg": np.nonzero(ineq & ~upper)[0] + n,
                 "K": K, "KT": K.T, "Ktop_y": K[:n, n:], "rhs": np.empty(n + k),
                 "z": np.empty(len(self.sense)), "terms": np.empty((3, n)),
-                "src_up": rows[up_rows], "dst_up": n + up_rows,
-                "src_lo": rows[lo_rows], "dst_lo": n + lo_rows}
+                "src_up": src_up, "dst_up": dst_up, "src_lo": src_lo, "dst_lo": dst_lo}
 
     def _kkt(self, act):
         """KKT point x of the active set ``act`` (its multipliers in ``act["y"]``), or None
