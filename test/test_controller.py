@@ -375,3 +375,25 @@ def test_reported_residual_and_wrenches_match_the_equation_of_motion(human):
         pos = np.array([d.oMf[i].translation for i in corners[4 * k:4 * k + 4]])
         np.testing.assert_allclose(out.contact_wrenches[k], np.r_[f.sum(0), np.cross(pos - o, f).sum(0)],
                                    atol=1e-9)
+
+
+def test_non_finite_or_negative_inputs_are_rejected_also_on_a_shared_state(human):
+    """Inputs are checked before anything is solved, also when the state's QP terms come
+    from another controller (only the bounds are new there)."""
+    q, v = _random_state(human, 9)
+    nominal = human.effort_limit
+    dummy = LQPController.from_params({}, human, q)
+    constrained = LQPController.from_params({}, human, q)
+    bad_q = q.copy()
+    bad_q[10] = np.nan
+    with pytest.raises(ValueError, match="q is not finite"):
+        dummy.solve(bad_q, v, 0.0, nominal, nominal)
+    dummy.solve(q, v, 0.0, nominal, nominal)
+    bad = nominal.copy()
+    bad[3] = np.inf
+    with pytest.raises(ValueError, match="tau_neg_max is not finite"):
+        constrained.solve(q, v, 0.0, nominal, bad)
+    with pytest.raises(ValueError, match=">= 0"):
+        constrained.solve(q, v, 0.0, -nominal, nominal)
+    with pytest.raises(ValueError, match="external wrench on 'grip_r'"):
+        dummy.solve(q, v + 1e-3, 0.0, nominal, nominal, [("grip_r", np.full(6, np.nan))])

@@ -436,10 +436,16 @@ class LQPController:
             raise ValueError(f"q/v must have shapes ({self.nq},)/({self.nv},)")
         if tau_pos_max.shape != (self.na,) or tau_neg_max.shape != (self.na,):
             raise ValueError(f"torque bounds must have shape ({self.na},)")
+        external = [(f, np.asarray(w, dtype=float)) for f, w in (external or ())]
+        key = b"".join([q.tobytes(), v.tobytes()]
+                       + [f.encode() + b"\0" + w.tobytes() for f, w in external])
+        shared = self._shared
+        known = shared.key == key          # this very state was checked and built already
         # one finiteness test of the sums (a NaN/inf anywhere makes it fail); the per-array
         # test below names the culprit (and passes when the sum merely overflowed)
         bounds = np.concatenate((tau_pos_max, tau_neg_max))
-        if not math.isfinite(float(q.sum()) + float(v.sum()) + float(bounds.sum())):
+        total = float(bounds.sum()) if known else float(q.sum()) + float(v.sum()) + float(bounds.sum())
+        if not math.isfinite(total):
             for nm, arr in (("q", q), ("v", v), ("tau_pos_max", tau_pos_max),
                             ("tau_neg_max", tau_neg_max)):
                 if not np.isfinite(arr).all():
@@ -447,11 +453,7 @@ class LQPController:
         if bounds.min() < 0:
             raise ValueError("torque bound magnitudes must be >= 0")
 
-        external = [(f, np.asarray(w, dtype=float)) for f, w in (external or ())]
-        key = b"".join([q.tobytes(), v.tobytes()]
-                       + [f.encode() + b"\0" + w.tobytes() for f, w in external])
-        shared = self._shared
-        if shared.key == key:
+        if known:
             pb = shared.problem                    # same state: another controller built it
         else:
             pb = self._build(q, v, external)
