@@ -10,7 +10,11 @@ Runs the reference scenario (config/reference.yaml) for ``--duration`` sim secon
 For the graph the rate is physics' own count (``done: N steps in W s``, from step 0 to
 the last command, so discovery and start-up are excluded and reported apart as
 "connect"). The machine is shared (see the load average). Every recorded bag is checked
-with check_bag_contract.py --strict.
+with check_bag_contract.py --strict. The CPU column sums user + system time over every
+process of the mode per step (start-up cancelled against a run of a tenth of the
+duration): the graph's cost independent of waiting. Where cores × 1000 / (CPU ms per
+step) is well above the measured rate, the lock-step chain is bound by latency (four
+hops per step), not by the CPU.
 
     .venv/bin/python bench/bench_graph.py [--duration 3] [--modes loop simulate composed/events ...]
 """
@@ -18,6 +22,7 @@ import argparse
 import os
 import random
 import re
+import resource
 import subprocess
 import sys
 import tempfile
@@ -37,60 +42,78 @@ def run_loop(duration):
     from fatigue_dhm_ros.core.scenario import Scenario
 
     loop = Loop(Scenario.from_file(CONFIG, {"sim.duration": duration}))
-    t0 = time.perf_counter()
+    t0, c0 = time.perf_counter(), time.process_time()
     n = sum(1 for _ in loop.run())
-    wall = time.perf_counter() - t0
-    return n, wall, None, "-"
+    wall, cpu = time.perf_counter() - t0, time.process_time() - c0
+    return n, wall, None, "-", cpu
+
+
+def children_cpu():
+    """CPU s (user + system) of every waited-for descendant process so far."""
+    ru = resource.getrusage(resource.RUSAGE_CHILDREN)
+    return ru.ru_utime + ru.ru_stime
 
 
 def run_cli(argv, bag):
     env = dict(os.environ)
     env.setdefault("ROS_DOMAIN_ID", str(random.randint(150, 230)))
-    t0 = time.perf_counter()
+    t0, c0 = time.perf_counter(), children_cpu()
     res = subprocess.run([sys.executable, "-m", "fatigue_dhm_ros.cli", *argv], capture_output=True, text=True,
                          env=env, timeout=3600)
-    total = time.perf_counter() - t0
+    total, cpu = time.perf_counter() - t0, children_cpu() - c0
     if res.returncode != 0:
         raise RuntimeError(f"{' '.join(argv)} failed ({res.returncode}):\n{res.stderr[-2000:]}")
     chk = subprocess.run([sys.executable, str(CHECKER), str(bag), "--strict"], capture_output=True, text=True)
     verdict = "holds" if chk.returncode == 0 else "BROKEN"
-    return res.stdout + res.stderr, total, verdict
+    return res.stdout + res.stderr, total, verdict, cpu
 
 
 def run_mode(mode, duration, tmp):
-    bag = Path(tmp) / mode.replace("/", "_")
+    """(steps, stepping wall s, connect s or None, bag verdict, CPU s of the whole run)."""
+    bag = Path(tmp) / f"{mode.replace('/', '_')}_{duration}"
     if mode == "loop":
         return run_loop(duration)
     if mode == "simulate":
-        out, total, verdict = run_cli(["simulate", str(CONFIG), "--duration", str(duration), "--bag", str(bag),
-                                       "--quiet"], bag)
+        out, total, verdict, cpu = run_cli(["simulate", str(CONFIG), "--duration", str(duration), "--bag",
+                                            str(bag), "--quiet"], bag)
         m = re.search(r"recorded (\d+) steps .* in ([\d.]+) s", out)
-        return int(m.group(1)), float(m.group(2)), None, verdict
+        return int(m.group(1)), float(m.group(2)), None, verdict, cpu
     kind, executor = mode.split("/")
     argv = ["launch", str(CONFIG), "--duration", str(duration), "--bag", str(bag), "--executor", executor]
     if kind == "composed":
         argv.append("--composed")
-    out, total, verdict = run_cli(argv, bag)
+    out, total, verdict, cpu = run_cli(argv, bag)
     done = re.search(r"done: (\d+) steps in ([\d.]+) s", out)
     conn = re.search(r"graph connected after ([\d.]+) s", out)
-    return int(done.group(1)), float(done.group(2)), float(conn.group(1)), verdict
+    return int(done.group(1)), float(done.group(2)), float(conn.group(1)), verdict, cpu
+
+
+def cpu_per_step(mode, duration, tmp, n, cpu):
+    """CPU ms per step summed over all processes of the mode: the difference to a run of
+    a tenth of the duration, so start-up and shutdown cancel (loop: measured directly)."""
+    if mode == "loop":
+        return cpu / n * 1e3
+    n_short, _, _, _, cpu_short = run_mode(mode, duration / 10, tmp)
+    return (cpu - cpu_short) / max(n - n_short, 1) * 1e3
 
 
 def main():
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--duration", type=float, default=3.0, help="sim seconds per mode")
+    ap.add_argument("--duration", type=float, default=5.0, help="sim seconds per mode")
     ap.add_argument("--modes", nargs="+", default=MODES, choices=MODES)
     args = ap.parse_args()
     print(f"reference scenario, {args.duration} sim s per mode, load average {os.getloadavg()[0]:.2f} "
           f"on {os.cpu_count()} cores (shared)\n")
-    print("| mode | steps | stepping wall s | steps/s | x real time | connect s | bag contract |")
-    print("|---|---|---|---|---|---|---|")
+    print("| mode | steps | stepping wall s | steps/s | x real time | CPU ms/step, all processes "
+          "| connect s | bag contract |")
+    print("|---|---|---|---|---|---|---|---|")
     with tempfile.TemporaryDirectory() as tmp:
         for mode in args.modes:
-            n, wall, conn, verdict = run_mode(mode, args.duration, tmp)
+            n, wall, conn, verdict, cpu = run_mode(mode, args.duration, tmp)
             rate = n / max(wall, 1e-9)
             dt = 0.01
-            print(f"| {mode} | {n} | {wall:.2f} | {rate:.0f} | {rate * dt:.2f} | "
+            cpu_ms = cpu_per_step(mode, args.duration, tmp, n, cpu)
+            print(f"| {mode} | {n} | {wall:.2f} | {rate:.0f} | {rate * dt:.2f} | {cpu_ms:.2f} | "
                   f"{'-' if conn is None else f'{conn:.2f}'} | {verdict} |", flush=True)
 
 
