@@ -27,10 +27,12 @@ class KinematicState:
         self._lmask = np.tril(np.ones((model.nv, model.nv), dtype=bool), -1)
         self.q = None
         self.v = None
+        self._jacobians: dict[int, np.ndarray] = {}
 
     def update(self, q, v):
         m, d = self.model, self.data
         self.q, self.v = q, v
+        self._jacobians.clear()
         # M, nle, joint Jacobians, com, vcom, Jcom, and the spatial accelerations of the
         # bodies at q̈ = 0 (its RNEA pass), which J̇q̇ of the frames and of the CoM need
         pin.computeAllTerms(m, d, q, v)
@@ -46,8 +48,16 @@ class KinematicState:
         pin.updateFramePlacements(m, d)
 
     def frame_jacobian(self, fid):
-        """6×nv Jacobian, LOCAL_WORLD_ALIGNED (linear velocity of the origin, angular)."""
-        return pin.getFrameJacobian(self.model, self.data, fid, pin.LOCAL_WORLD_ALIGNED)
+        """6×nv Jacobian, LOCAL_WORLD_ALIGNED (linear velocity of the origin, angular).
+
+        Computed once per state (a frame can be a task and carry an external wrench);
+        callers share the array, which is read-only."""
+        J = self._jacobians.get(fid)
+        if J is None:
+            J = self._jacobians[fid] = pin.getFrameJacobian(self.model, self.data, fid,
+                                                            pin.LOCAL_WORLD_ALIGNED)
+            J.flags.writeable = False
+        return J
 
     def frame_drift(self, fid):
         """J̇ q̇ for the frame: classical linear acceleration of the origin and angular, q̈ = 0."""
