@@ -11,10 +11,19 @@ Both wall clock and process CPU time are printed: the machine is shared, and CPU
 the better estimate of what one core delivers. Short runs by default.
 
     .venv/bin/python bench/bench_loop_core.py [--steps 300] [--substeps N (default: the physics default)] [--solver daqp]
+
+``--baseline DIR`` (a checkout of this repository at another commit, e.g. made with
+``git worktree add /tmp/base HEAD~3``) compares against it in the same process: the two
+loops run alternately in chunks of ``--chunk`` steps, so load changes of a shared host
+hit both alike; per stage the median of the chunk means is printed for each and their
+ratio. The baseline's package is imported under the name ``baseline_fdr`` (its
+``core`` must use relative imports only, as this one does).
 """
 import argparse
+import importlib
 import os
 import sys
+import tempfile
 import time
 
 os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
@@ -28,7 +37,12 @@ from fatigue_dhm_ros.core.scenario import Scenario  # noqa: E402
 ROOT = os.path.join(os.path.dirname(__file__), "..")
 
 
-def scenario(args):
+STAGES = ("physics.state", "dummy LQP", "strength", "fatigue", "constrained LQP",
+          "physics.apply (step)")
+
+
+def scenario(args, scenario_module=None, root=ROOT):
+    Sc = Scenario if scenario_module is None else scenario_module.Scenario
     over = {"controller.solver": args.solver}
     if args.substeps is not None:
         over["physics.substeps"] = args.substeps
@@ -36,24 +50,46 @@ def scenario(args):
         over.update({"perturbations.names": ["push"], "perturbations.push.frame": "grip_r",
                      "perturbations.push.force": [0.0, -15.0, 0.0],
                      "perturbations.push.start": 0.0, "perturbations.push.ramp": 0.5})
-    flat = Scenario.from_file(os.path.join(ROOT, "config", "reference.yaml")).params
+    flat = Sc.from_file(os.path.join(root, "config", "reference.yaml")).params
     flat = {k: v for k, v in flat.items() if not (args.push and k.startswith("perturbations."))}
     flat.update(over)
-    return Scenario.from_params(flat)
+    return Sc.from_params(flat)
 
 
-def main():
-    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--steps", type=int, default=300)
-    ap.add_argument("--substeps", type=int, default=None,
-                    help="physics.substeps (default: the scenario's, i.e. the physics default)")
-    ap.add_argument("--solver", default="daqp")
-    ap.add_argument("--binding", action="store_true",
-                    help="stage-by-stage part: cap the fatigued arm_add_r bound at 2 N·m so the "
-                         "constrained LQP must re-solve (demand ≈ 4.3 N·m)")
-    ap.add_argument("--no-push", dest="push", action="store_false",
-                    help="keep the scenario's own perturbations instead of the 15 N push")
-    args = ap.parse_args()
+def staged_step(loop, args):
+    """One step of ``loop`` with its stages called directly: (CPU s per stage, reused)."""
+    t = [time.process_time()]
+    k = loop.physics.step_index
+    s = loop.physics.state()
+    t.append(time.process_time())
+    desired = loop.dummy.solve(k, s["q"], s["qd"], s["base"], s["external_wrench"])
+    t.append(time.process_time())
+    gamma = loop.strength(s["q"], s["qd"])
+    t.append(time.process_time())
+    _, fatigued = loop.fatigue(desired.tau, gamma)
+    if args.binding:
+        fatigued = fatigued.copy()
+        fatigued[9, 0] = min(fatigued[9, 0], 2.0)      # arm_add_r, positive direction
+    t.append(time.process_time())
+    command = loop.constrained.solve(k, s["q"], s["qd"], s["base"], s["external_wrench"],
+                                     fatigued)
+    t.append(time.process_time())
+    loop.physics.apply(command.tau)
+    t.append(time.process_time())
+    return np.diff(t), "reused" in command.status
+
+
+def import_baseline(path):
+    """(core.loop, core.scenario) of the checkout at ``path``, as package ``baseline_fdr``."""
+    link_dir = tempfile.mkdtemp(prefix="bench_baseline_")
+    os.symlink(os.path.abspath(os.path.join(path, "fatigue_dhm_ros")),
+               os.path.join(link_dir, "baseline_fdr"))
+    sys.path.insert(0, link_dir)
+    return (importlib.import_module("baseline_fdr.core.loop"),
+            importlib.import_module("baseline_fdr.core.scenario"))
+
+
+def run_single(args):
     print(f"load average at start: {os.getloadavg()[0]:.2f} (2 vCPU shared); "
           f"physics.substeps={Loop(scenario(args)).physics.physics.cfg.substeps}, controller.solver={args.solver}, {args.steps} steps\n")
 
@@ -72,42 +108,79 @@ def main():
     loop = Loop(scenario(args))
     for _ in range(10):
         loop.step()
-    names = ("physics.state", "dummy LQP", "strength", "fatigue", "constrained LQP",
-             "physics.apply (step)")
-    parts = {k: [] for k in names}
+    parts = []
     reused = 0
     for _ in range(args.steps):
-        t = [time.process_time()]
-        k = loop.physics.step_index
-        s = loop.physics.state()
-        t.append(time.process_time())
-        desired = loop.dummy.solve(k, s["q"], s["qd"], s["base"], s["external_wrench"])
-        t.append(time.process_time())
-        gamma = loop.strength(s["q"], s["qd"])
-        t.append(time.process_time())
-        _, fatigued = loop.fatigue(desired.tau, gamma)
-        if args.binding:
-            fatigued = fatigued.copy()
-            fatigued[9, 0] = min(fatigued[9, 0], 2.0)      # arm_add_r, positive direction
-        t.append(time.process_time())
-        command = loop.constrained.solve(k, s["q"], s["qd"], s["base"], s["external_wrench"],
-                                         fatigued)
-        t.append(time.process_time())
-        loop.physics.apply(command.tau)
-        t.append(time.process_time())
-        reused += "reused" in command.status
-        for i, name in enumerate(names):
-            parts[name].append(t[i + 1] - t[i])
+        dt, r = staged_step(loop, args)
+        parts.append(dt)
+        reused += r
+    means = np.mean(parts, axis=0) * 1e3
     print("| stage | mean CPU ms/step |")
     print("|---|---|")
-    total = 0.0
-    for name, vals in parts.items():
-        m = float(np.mean(vals)) * 1e3
-        total += m
+    for name, m in zip(STAGES, means):
         print(f"| {name} | {m:.3f} |")
+    total = float(means.sum())
     print(f"| total | {total:.3f} ({1e3 / total:.0f} steps/s) |")
     print(f"\nconstrained LQP reused the dummy optimum (fatigued bounds not binding) in "
           f"{reused}/{args.steps} steps")
+
+
+def run_baseline(args):
+    base_loop, base_scenario = import_baseline(args.baseline)
+    chunks = max(1, args.steps // args.chunk)
+    print(f"load average at start: {os.getloadavg()[0]:.2f} (2 vCPU shared); baseline "
+          f"{args.baseline} vs this tree, {chunks} alternating chunks of {args.chunk} steps\n")
+
+    def loops():
+        return (base_loop.Loop(scenario(args, base_scenario, args.baseline)), Loop(scenario(args)))
+
+    def median_chunks(run_chunk, pair):
+        for lp in pair:
+            for _ in range(10):
+                lp.step()
+        out = ([], [])
+        for _ in range(chunks):
+            for i, lp in enumerate(pair):
+                out[i].append(run_chunk(lp))
+        return [np.median(o, axis=0) * 1e3 for o in out]
+
+    def shipped_chunk(lp):
+        c0 = time.process_time()
+        for _ in range(args.chunk):
+            lp.step()
+        return (time.process_time() - c0) / args.chunk
+
+    def staged_chunk(lp):
+        return np.mean([staged_step(lp, args)[0] for _ in range(args.chunk)], axis=0)
+
+    base, this = median_chunks(shipped_chunk, loops())
+    print(f"core.loop.Loop CPU ms/step (median of chunks): baseline {base:.3f}, this "
+          f"{this:.3f} ({base / this:.2f}x; {1e3 / base:.0f} -> {1e3 / this:.0f} steps/s)\n")
+    base, this = median_chunks(staged_chunk, loops())
+    print("| stage | baseline CPU ms/step | this CPU ms/step | speed-up |")
+    print("|---|---|---|---|")
+    for name, b, t in zip(STAGES, base, this):
+        print(f"| {name} | {b:.3f} | {t:.3f} | {b / t:.2f}x |")
+    print(f"| total | {base.sum():.3f} | {this.sum():.3f} | {base.sum() / this.sum():.2f}x |")
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--steps", type=int, default=300)
+    ap.add_argument("--substeps", type=int, default=None,
+                    help="physics.substeps (default: the scenario's, i.e. the physics default)")
+    ap.add_argument("--solver", default="daqp")
+    ap.add_argument("--binding", action="store_true",
+                    help="stage-by-stage part: cap the fatigued arm_add_r bound at 2 N·m so the "
+                         "constrained LQP must re-solve (demand ≈ 4.3 N·m)")
+    ap.add_argument("--no-push", dest="push", action="store_false",
+                    help="keep the scenario's own perturbations instead of the 15 N push")
+    ap.add_argument("--baseline", metavar="DIR",
+                    help="a checkout of this repository to compare with, chunk by chunk")
+    ap.add_argument("--chunk", type=int, default=10,
+                    help="--baseline: steps per chunk (default 10)")
+    args = ap.parse_args()
+    (run_baseline if args.baseline else run_single)(args)
 
 
 if __name__ == "__main__":
