@@ -342,11 +342,11 @@ class Physics:
             self.q = pin.integrate(m, self.q, self.v * h)
             return
         nc = phi.size
-        # corner velocities = C · foot twists; rows [normals (nc); tangents x, y interleaved]
-        Jf = self._Jfoot
-        MJ = Minv @ Jf.T                                 # (nv, 12)
-        G = C @ (Jf @ MJ) @ C.T
-        g = C @ (Jf @ v_free)
+        # corner Jacobian (3nc × nv) = C · sole Jacobians; rows [normals; tangents x, y]
+        Jc = C @ self._Jfoot
+        MJ = Minv @ Jc.T                                 # (nv, 3nc)
+        G = Jc @ MJ
+        g = Jc @ v_free
         g[:nc] += np.where(phi > 0.0, phi, self.cfg.contact_erp * phi) / h
         G.ravel()[::3 * nc + 1] += self.cfg.contact_regularization * (np.trace(G) / (3 * nc) + 1e-12)
         A, bu, bl, sense = self._cone_rows(nc)
@@ -355,7 +355,7 @@ class Physics:
             raise SimulationDiverged(f"physics: contact problem unsolved at t = {self.t:.4f} s "
                                      f"(daqp exit flag {flag}, {nc} active corners)")
         impulse = C.T @ lam                              # foot wrenches × h, world, sole origins
-        self.v = v_free + MJ @ impulse
+        self.v = v_free + MJ @ lam
         self.q = pin.integrate(m, self.q, self.v * h)
         self._wrench_sub = impulse.reshape(2, 6) / h
         if active is None:
