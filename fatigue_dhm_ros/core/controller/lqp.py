@@ -183,11 +183,7 @@ class _Problem:
     t0: np.ndarray
     lo: np.ndarray
     hi: np.ndarray
-    JcT: np.ndarray
-    Jext_w: np.ndarray
     task_err: np.ndarray
-    corner_world: np.ndarray
-    sole_world: np.ndarray
     gen: np.ndarray                 # (12, 3nc) corner forces -> foot wrenches, world
 
 
@@ -402,21 +398,16 @@ class LQPController:
         diagonal with Gen_i = [I; [r_i]×] per corner, so Jcᵀ = J_feetᵀ · Gen is one product."""
         Jf = np.empty((12, self.nv))
         drift = np.empty(12)
-        sole = np.empty((2, 3))
         for foot, sid in enumerate(self.sole_ids):
             rows = slice(6 * foot, 6 * foot + 6)
             Jf[rows] = st.frame_jacobian(sid)
             drift[rows] = st.frame_drift(sid)
-            oMs = st.placement(sid)
-            self._sole_rot[foot] = oMs.rotation
-            sole[foot] = oMs.translation
+            self._sole_rot[foot] = st.placement(sid).rotation
         if self.cfg.contact_kd > 0:
             drift += self.cfg.contact_kd * (Jf @ st.v)
         # world offsets R r_i of the corners, as rows r_iᵀ Rᵀ, both feet in one product
         np.matmul(self._corner_local3, self._sole_rot.transpose(0, 2, 1), out=self._r_world3)
         r = self._r_world
-        self._sole_world = sole
-        self._corner_world = (self._r_world3 + sole[:, None]).reshape(self.nc, 3)
         gen = self._gen_all_template.copy()
         gen.ravel()[self._gen_all_idx] = self._gen_all_sign * r.ravel()[self._gen_all_src]
         return Jf, drift, Jf.T @ gen, gen
@@ -558,8 +549,7 @@ class LQPController:
         H, g, task_err = self._cost(st, T, t0)
         lo, hi = self._acceleration_bounds(q[self.q_idx], v[self.v_idx])
         return _Problem(state=st, H=H, g=g, TB=TB, tb0=tb0, B=B, b0=b0, Jf=Jf, drift=drift,
-                        T=T, t0=t0, lo=lo, hi=hi, JcT=JcT, Jext_w=Jext_w, task_err=task_err,
-                        corner_world=self._corner_world, sole_world=self._sole_world, gen=gen)
+                        T=T, t0=t0, lo=lo, hi=hi, task_err=task_err, gen=gen)
 
     def _cost(self, st, T, t0):
         """H, g of ½ xᵀHx + gᵀx = Σ w‖A x − b‖² (up to a constant and a factor 2), fresh
