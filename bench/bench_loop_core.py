@@ -20,8 +20,10 @@ ratio. The baseline's package is imported under the name ``baseline_fdr`` (its
 ``core`` must use relative imports only, as this one does).
 """
 import argparse
+import atexit
 import importlib
 import os
+import shutil
 import sys
 import tempfile
 import time
@@ -82,6 +84,7 @@ def staged_step(loop, args):
 def import_baseline(path):
     """(core.loop, core.scenario) of the checkout at ``path``, as package ``baseline_fdr``."""
     link_dir = tempfile.mkdtemp(prefix="bench_baseline_")
+    atexit.register(shutil.rmtree, link_dir, True)      # the link only, not the checkout
     os.symlink(os.path.abspath(os.path.join(path, "fatigue_dhm_ros")),
                os.path.join(link_dir, "baseline_fdr"))
     sys.path.insert(0, link_dir)
