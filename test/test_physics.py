@@ -279,3 +279,36 @@ def test_contact_problem_rows_match_corner_jacobians(human, monkeypatch):
         np.testing.assert_allclose(cap["G"], G + reg * np.eye(3 * nc), rtol=1e-10, atol=1e-12)
         assert np.all(p.corner_forces()[np.setdiff1d(np.arange(8), active)] == 0.0)
         assert np.all(heights[active] < dist)
+
+
+def test_prepared_step_gives_the_same_bits(human, monkeypatch):
+    """Physics.prepare (the node's precomputation while the command is on its way) changes
+    no bit of the trajectory, is used when the state is unchanged, and is dropped when the
+    input wrench changes before the step."""
+    q0 = human.standing_configuration({"elbow_flex_r": 1.5})
+    flat = {"perturbations.names": ["push"], "perturbations.push.frame": "grip_r",
+            "perturbations.push.force": [0.0, -15.0, 0.0], "perturbations.push.start": 0.05,
+            "perturbations.push.ramp": 0.05}
+    plain, prepared = (Physics.from_params(flat, human, q0) for _ in range(2))
+    c = LQPController.from_params({}, human, q0, share=False)
+    built = []
+    real = Physics._state_terms
+    monkeypatch.setattr(Physics, "_state_terms", lambda self, ext: built.append(self) or real(self, ext))
+    for k in range(40):
+        out = c.solve(plain.q, plain.v, plain.t, human.effort_limit, human.effort_limit,
+                      list(zip(plain.external_bodies, plain.external_wrenches())))
+        prepared.prepare()
+        n = len(built)
+        extra = None
+        if k == 30:
+            extra = np.zeros((len(plain.external_bodies), 6))
+            extra[plain.external_bodies.index("grip_r"), 2] = -5.0
+        plain.step(out.tau, extra)
+        prepared.step(out.tau, extra)
+        # the prepared terms were used (no second build), except when the input changed
+        assert built[n:].count(prepared) == (1 if k == 30 else 0)
+        np.testing.assert_array_equal(prepared.q, plain.q)
+        np.testing.assert_array_equal(prepared.v, plain.v)
+        np.testing.assert_array_equal(prepared.contact_wrenches(), plain.contact_wrenches())
+    grip = plain.external_wrenches()[plain.external_bodies.index("grip_r")]
+    assert grip[2] == -5.0 and grip[1] < -14.0

@@ -30,6 +30,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from typing import NamedTuple
 
 import daqp
 import numpy as np
@@ -97,6 +98,22 @@ class PhysicsConfig:
         return cfg
 
 
+class _ContactTerms(NamedTuple):
+    """Torque-independent terms of one point-contact substep (see Physics._state_terms):
+    M⁻¹, bias forces, Σ Jᵀw of the external wrenches (None: none act) and, when a corner
+    is within reach of the floor, the active corners (None: all), their twist map, corner
+    Jacobian, M⁻¹Jcᵀ, the regularised Delassus matrix and the normal gap velocities."""
+    Minv: np.ndarray
+    nle: np.ndarray
+    ext_gen: np.ndarray | None
+    active: np.ndarray | None = None
+    C: np.ndarray | None = None
+    Jc: np.ndarray | None = None
+    MJ: np.ndarray | None = None
+    G: np.ndarray | None = None
+    gap: np.ndarray | None = None
+
+
 class Physics:
     """Steps the human forward in time under joint torques, contacts and external wrenches."""
 
@@ -143,6 +160,7 @@ class Physics:
         self._cone = np.c_[-mu_in * np.ones(k), np.cos(ang), np.sin(ang)]
         self._corner_force = np.zeros((len(self._corner_ids), 3))
         self._wrench_acc = np.zeros((2, 6))
+        self._prepared = None      # (q, v, wrenches, _ContactTerms) of prepare()
         self._cone_cache: dict[int, tuple] = {}
         nc8, k_foot = len(self._corner_ids), len(names.FOOT_CORNERS)
         # corner positions/offsets (world, m) as (foot, corner, xyz) views of (8, 3) buffers
@@ -244,13 +262,15 @@ class Physics:
         # zero-order hold over the step: the wrench of state k (published on
         # /dhm/external_wrench and known to the controllers) acts during step k
         ext = self.schedule.wrenches(self.t)
+        terms = self._take_prepared(ext)
         for _ in range(self.cfg.substeps):
             tau = self._tau_gen                    # read only by the substeps
             if self.cfg.joint_damping > 0.0:
                 tau = tau.copy()
                 tau[self._vidx] -= self.cfg.joint_damping * self.v[self._vidx]
             if self.cfg.contact_model == "point":
-                self._substep_point(tau, ext)
+                self._substep_point(tau, ext, terms)
+                terms = None
             else:
                 self._substep_rigid(tau, ext)
             self.t += self.h
@@ -309,62 +329,87 @@ class Physics:
         np.add(self._corner_off3, self._sole_pos[:, None], out=self._corner_pos3)
         return self._corner_pos[:, 2]
 
-    def _free_velocity(self, tau, ext):
-        """M⁻¹ (full, symmetric) and the contact-free velocity v + h M⁻¹(τ − nle + Jᵀw)."""
-        m, d = self.model, self.data
+    def prepare(self) -> None:
+        """Compute the torque-independent terms of the next step's first substep now (mass
+        matrix inverse, bias forces, contact geometry and Delassus matrix of the current
+        state): the physics node does it while it waits for the torque command, so the
+        step itself only applies τ. Point contacts only; :meth:`step` gives the same bits
+        with or without it."""
+        if self.cfg.contact_model != "point":
+            return
+        ext = self.schedule.wrenches(self.t)
+        self._prepared = (self.q, self.v, ext, self._state_terms(ext))
+
+    def _take_prepared(self, ext):
+        """The terms :meth:`prepare` computed for this very state and wrench, else None."""
+        prepared, self._prepared = self._prepared, None
+        if prepared is not None and prepared[0] is self.q and prepared[1] is self.v \
+                and np.array_equal(prepared[2], ext):
+            return prepared[3]
+        return None
+
+    def _state_terms(self, ext) -> "_ContactTerms":
+        """Everything of a point-contact substep that (q, v) and the external wrenches fix."""
+        m, d, h = self.model, self.data, self.h
         Minv = pin.computeMinverse(m, d, self.q)      # a fresh array; upper triangle valid
         np.copyto(Minv, Minv.T, where=self._lower)
         pin.computeJointJacobians(m, d)               # at the placements computeMinverse left
         pin.nonLinearEffects(m, d, self.q, self.v)
-        rhs = tau - d.nle
-        if ext.any():
-            rhs += self._external_generalized(ext)
-        v_free = Minv @ rhs
-        v_free *= self.h
-        v_free += self.v
-        return Minv, v_free
-
-    def _substep_point(self, tau, ext) -> None:
-        m, h = self.model, self.h
-        Minv, v_free = self._free_velocity(tau, ext)
+        nle = d.nle.copy()
+        ext_gen = self._external_generalized(ext) if ext.any() else None
         heights = self._update_corners()
         in_reach = heights < self.cfg.contact_distance
-        f = self._corner_force
         if in_reach.all():                 # the usual case: every corner on or near the floor
             active, C, phi = None, self._corner_map(None), heights
         elif in_reach.any():
             active = np.flatnonzero(in_reach)
             C, phi = self._corner_map(active), heights[active]
         else:
-            f[:] = 0.0
-            self._wrench_sub = np.zeros((2, 6))
-            self.v = v_free
-            self.q = pin.integrate(m, self.q, self.v * h)
-            return
+            return _ContactTerms(Minv, nle, ext_gen)
         nc = phi.size
         # corner Jacobian (3nc × nv) = C · sole Jacobians; rows [normals; tangents x, y]
         Jc = C @ self._Jfoot
         MJ = Minv @ Jc.T                                 # (nv, 3nc)
         G = Jc @ MJ
-        g = Jc @ v_free
-        g[:nc] += np.where(phi > 0.0, phi, self.cfg.contact_erp * phi) / h
         G.ravel()[::3 * nc + 1] += self.cfg.contact_regularization * (np.trace(G) / (3 * nc) + 1e-12)
+        gap = np.where(phi > 0.0, phi, self.cfg.contact_erp * phi) / h
+        return _ContactTerms(Minv, nle, ext_gen, active, C.copy(), Jc, MJ, G, gap)
+
+    def _substep_point(self, tau, ext, terms=None) -> None:
+        m, h = self.model, self.h
+        t = self._state_terms(ext) if terms is None else terms
+        rhs = tau - t.nle
+        if t.ext_gen is not None:
+            rhs += t.ext_gen
+        v_free = t.Minv @ rhs                 # contact-free velocity v + h M⁻¹(τ − nle + Jᵀw)
+        v_free *= h
+        v_free += self.v
+        f = self._corner_force
+        if t.C is None:                       # no corner within reach of the floor
+            f[:] = 0.0
+            self._wrench_sub = np.zeros((2, 6))
+            self.v = v_free
+            self.q = pin.integrate(m, self.q, self.v * h)
+            return
+        nc = t.gap.size
+        g = t.Jc @ v_free
+        g[:nc] += t.gap
         A, bu, bl, sense = self._cone_rows(nc)
-        lam, _, flag, _ = daqp.solve(G, g, A, bu, bl, sense, primal_tol=1e-9)
+        lam, _, flag, _ = daqp.solve(t.G, g, A, bu, bl, sense, primal_tol=1e-9)
         if flag < 1 or not math.isfinite(lam.sum()):
             raise SimulationDiverged(f"physics: contact problem unsolved at t = {self.t:.4f} s "
                                      f"(daqp exit flag {flag}, {nc} active corners)")
-        impulse = C.T @ lam                              # foot wrenches × h, world, sole origins
-        self.v = v_free + MJ @ lam
+        impulse = t.C.T @ lam                            # foot wrenches × h, world, sole origins
+        self.v = v_free + t.MJ @ lam
         self.q = pin.integrate(m, self.q, self.v * h)
         self._wrench_sub = impulse.reshape(2, 6) / h
-        if active is None:
+        if t.active is None:
             f[:, 2] = lam[:nc]
             f[:, :2] = lam[nc:].reshape(nc, 2)
         else:
             f[:] = 0.0
-            f[active, 2] = lam[:nc]
-            f[active, :2] = lam[nc:].reshape(nc, 2)
+            f[t.active, 2] = lam[:nc]
+            f[t.active, :2] = lam[nc:].reshape(nc, 2)
         f /= h
 
     def _corner_map(self, active):

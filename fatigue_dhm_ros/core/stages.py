@@ -54,6 +54,11 @@ class PhysicsStage:
             "external_wrench": np.array(self.physics.external_wrenches()).reshape(-1, 6),
         }
 
+    def prepare(self) -> None:
+        """Precompute the torque-independent terms of the coming step (Physics.prepare):
+        the physics node calls it after publishing state k, while the command is on its way."""
+        self.physics.prepare()
+
     def apply(self, tau_cmd: np.ndarray, extra_wrench: np.ndarray | None = None) -> None:
         """Advance from step k to k+1 under the command of step k (raises SimulationDiverged)."""
         tau = np.asarray(tau_cmd, float)

@@ -93,6 +93,7 @@ class PhysicsNode(LoopNode):
             M.CONTACT_WRENCHES: M.cdr_array(M.CONTACT_WRENCHES, t, k, s["contact_wrenches"]),
             M.EXTERNAL_WRENCH: M.cdr_array(M.EXTERNAL_WRENCH, t, k, s["external_wrench"]),
         })
+        self.stage.prepare()   # while the command of step k is on its way
 
     def on_step(self, k: int, inputs: dict) -> dict:
         if k != self.stage.step_index:
