@@ -10,9 +10,9 @@ Runs the reference scenario (config/reference.yaml) for ``--duration`` sim secon
 For the graph the rate is physics' own count (``done: N steps in W s``, from step 0 to
 the last command, so discovery and start-up are excluded and reported apart as
 "connect"). The machine is shared (see the load average). Every recorded bag is checked
-with check_bag_contract.py --strict. The CPU column sums user + system time over every
-process of the mode per step (start-up cancelled against a run of a tenth of the
-duration): the graph's cost independent of waiting. Where cores × 1000 / (CPU ms per
+with check_bag_contract.py --strict. The CPU column sums user + system time of every
+process of the mode (all threads, DDS included) from "graph connected" to "done", per
+step: the graph's cost independent of waiting. Where cores × 1000 / (CPU ms per
 step) is well above the measured rate, the lock-step chain is bound by latency (four
 hops per step), not by the CPU.
 
@@ -22,7 +22,6 @@ import argparse
 import os
 import random
 import re
-import resource
 import subprocess
 import sys
 import tempfile
@@ -48,53 +47,65 @@ def run_loop(duration):
     return n, wall, None, "-", cpu
 
 
-def children_cpu():
-    """CPU s (user + system) of every waited-for descendant process so far."""
-    ru = resource.getrusage(resource.RUSAGE_CHILDREN)
-    return ru.ru_utime + ru.ru_stime
+def tree_cpu(pid: int) -> float:
+    """CPU s (user + system, all threads) of process ``pid`` and its live descendants."""
+    tick = os.sysconf("SC_CLK_TCK")
+    total, todo = 0.0, [pid]
+    while todo:
+        p = todo.pop()
+        try:
+            fields = Path(f"/proc/{p}/stat").read_text().rpartition(")")[2].split()
+            total += (int(fields[11]) + int(fields[12])) / tick
+            for task in Path(f"/proc/{p}/task").iterdir():
+                todo += [int(c) for c in (task / "children").read_text().split()]
+        except (FileNotFoundError, ProcessLookupError):
+            continue
+    return total
 
 
-def run_cli(argv, bag):
+def run_cli(argv, bag, marks=()):
+    """Run a CLI command; returns (output, wall s, bag verdict, CPU s of the process tree
+    between the output lines containing ``marks[0]`` and ``marks[1]``, or None)."""
     env = dict(os.environ)
     env.setdefault("ROS_DOMAIN_ID", str(random.randint(150, 230)))
-    t0, c0 = time.perf_counter(), children_cpu()
-    res = subprocess.run([sys.executable, "-m", "fatigue_dhm_ros.cli", *argv], capture_output=True, text=True,
-                         env=env, timeout=3600)
-    total, cpu = time.perf_counter() - t0, children_cpu() - c0
-    if res.returncode != 0:
-        raise RuntimeError(f"{' '.join(argv)} failed ({res.returncode}):\n{res.stderr[-2000:]}")
+    t0 = time.perf_counter()
+    proc = subprocess.Popen([sys.executable, "-m", "fatigue_dhm_ros.cli", *argv], stdout=subprocess.PIPE,
+                            stderr=subprocess.STDOUT, text=True, env=env)
+    lines, cpu = [], {}
+    for line in proc.stdout:
+        lines.append(line)
+        for mark in marks:
+            if mark in line and mark not in cpu:
+                cpu[mark] = tree_cpu(proc.pid)
+    code = proc.wait(timeout=3600)
+    total = time.perf_counter() - t0
+    out = "".join(lines)
+    if code != 0:
+        raise RuntimeError(f"{' '.join(argv)} failed ({code}):\n{out[-2000:]}")
     chk = subprocess.run([sys.executable, str(CHECKER), str(bag), "--strict"], capture_output=True, text=True)
     verdict = "holds" if chk.returncode == 0 else "BROKEN"
-    return res.stdout + res.stderr, total, verdict, cpu
+    stepping_cpu = cpu[marks[1]] - cpu[marks[0]] if len(cpu) == 2 else None
+    return out, total, verdict, stepping_cpu
 
 
 def run_mode(mode, duration, tmp):
-    """(steps, stepping wall s, connect s or None, bag verdict, CPU s of the whole run)."""
-    bag = Path(tmp) / f"{mode.replace('/', '_')}_{duration}"
+    """(steps, stepping wall s, connect s or None, bag verdict, CPU s while stepping or None)."""
+    bag = Path(tmp) / mode.replace("/", "_")
     if mode == "loop":
         return run_loop(duration)
     if mode == "simulate":
-        out, total, verdict, cpu = run_cli(["simulate", str(CONFIG), "--duration", str(duration), "--bag",
-                                            str(bag), "--quiet"], bag)
+        out, total, verdict, _ = run_cli(["simulate", str(CONFIG), "--duration", str(duration), "--bag",
+                                          str(bag), "--quiet"], bag)
         m = re.search(r"recorded (\d+) steps .* in ([\d.]+) s", out)
-        return int(m.group(1)), float(m.group(2)), None, verdict, cpu
+        return int(m.group(1)), float(m.group(2)), None, verdict, None
     kind, executor = mode.split("/")
     argv = ["launch", str(CONFIG), "--duration", str(duration), "--bag", str(bag), "--executor", executor]
     if kind == "composed":
         argv.append("--composed")
-    out, total, verdict, cpu = run_cli(argv, bag)
+    out, total, verdict, cpu = run_cli(argv, bag, marks=("graph connected", "done: "))
     done = re.search(r"done: (\d+) steps in ([\d.]+) s", out)
     conn = re.search(r"graph connected after ([\d.]+) s", out)
     return int(done.group(1)), float(done.group(2)), float(conn.group(1)), verdict, cpu
-
-
-def cpu_per_step(mode, duration, tmp, n, cpu):
-    """CPU ms per step summed over all processes of the mode: the difference to a run of
-    a tenth of the duration, so start-up and shutdown cancel (loop: measured directly)."""
-    if mode == "loop":
-        return cpu / n * 1e3
-    n_short, _, _, _, cpu_short = run_mode(mode, duration / 10, tmp)
-    return (cpu - cpu_short) / max(n - n_short, 1) * 1e3
 
 
 def main():
@@ -112,8 +123,8 @@ def main():
             n, wall, conn, verdict, cpu = run_mode(mode, args.duration, tmp)
             rate = n / max(wall, 1e-9)
             dt = 0.01
-            cpu_ms = cpu_per_step(mode, args.duration, tmp, n, cpu)
-            print(f"| {mode} | {n} | {wall:.2f} | {rate:.0f} | {rate * dt:.2f} | {cpu_ms:.2f} | "
+            cpu_ms = "-" if cpu is None else f"{cpu / n * 1e3:.2f}"
+            print(f"| {mode} | {n} | {wall:.2f} | {rate:.0f} | {rate * dt:.2f} | {cpu_ms} | "
                   f"{'-' if conn is None else f'{conn:.2f}'} | {verdict} |", flush=True)
 
 
