@@ -34,6 +34,9 @@ CHECKER = next(p for p in (ROOT.parent / "shared" / "tools" / "check_bag_contrac
                      ROOT / "test" / "tools" / "check_bag_contract.py") if p.is_file())
 MODES = ("loop", "simulate", "composed/events", "composed/single", "processes/events", "processes/single")
 sys.path.insert(0, str(ROOT))
+from fatigue_dhm_ros.threads import single_threaded_blas  # noqa: E402
+
+single_threaded_blas()   # the loop mode runs here: as the nodes and the fatigue-dhm tools run
 
 
 def run_loop(duration):

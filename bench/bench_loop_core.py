@@ -28,8 +28,10 @@ import sys
 import tempfile
 import time
 
-os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
 sys.path.insert(0, os.path.join(os.path.dirname(__file__), ".."))
+from fatigue_dhm_ros.threads import single_threaded_blas  # noqa: E402
+
+single_threaded_blas()   # as the nodes and the fatigue-dhm tools run (fatigue_dhm_ros/threads.py)
 
 import numpy as np  # noqa: E402
 

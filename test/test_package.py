@@ -82,3 +82,21 @@ def test_vendored_contract_checker_is_the_shared_one():
     assert copy.is_file()
     if shared.is_file():
         assert copy.read_bytes() == shared.read_bytes()
+
+
+@pytest.mark.parametrize("module, user", [("fatigue_dhm_ros.nodes.fatigue_node", None),
+                                          ("fatigue_dhm_ros.cli", None),
+                                          ("fatigue_dhm_ros.nodes.fatigue_node", "2")])
+def test_processes_run_blas_single_threaded_unless_the_user_says(module, user):
+    """Node and tool processes default OpenBLAS to one thread before numpy loads (small
+    matrices, six processes on few cores); a user's setting wins."""
+    import os
+    env = {k: v for k, v in os.environ.items() if k not in ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS")}
+    if user is not None:
+        env["OPENBLAS_NUM_THREADS"] = user
+    # the thread count OpenBLAS itself reports (numpy's bundled scipy-openblas)
+    code = (f"import importlib, ctypes, glob, os; importlib.import_module({module!r}); import numpy; "
+            "lib = glob.glob(os.path.join(os.path.dirname(numpy.__file__) + '.libs', '*openblas*'))[0]; "
+            "print(ctypes.CDLL(lib).scipy_openblas_get_num_threads64_())")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, env=env, check=True)
+    assert out.stdout.split() == [user or "1"]
