@@ -40,6 +40,12 @@ CONTACT_WRENCHES = "/dhm/contact_wrenches"
 EXTERNAL_WRENCH = "/dhm/external_wrench"
 TASK_ERRORS = "/dhm/task_errors"
 
+EXTERNAL_WRENCH_INPUT = "/dhm/external_wrench_input"
+"""Not a contract topic: a user's wrench on a body of the human (geometry_msgs/WrenchStamped,
+see :func:`decode_wrench_input`); physics applies it from its next state on, and the
+applied sum is what /dhm/external_wrench (and so the bag) carries."""
+WRENCH_STAMPED_TYPE = "geometry_msgs/msg/WrenchStamped"
+
 CLOCK_TYPE = "rosgraph_msgs/msg/Clock"
 JOINT_STATE_TYPE = "sensor_msgs/msg/JointState"
 ARRAY_TYPE = "std_msgs/msg/Float64MultiArray"
@@ -406,6 +412,39 @@ def decode(topic: str, msg, names: Sequence[str] = N.COORDINATES):
         req = ("position", "velocity", "effort") if topic == JOINT_STATES else ("effort",)
         return decode_joint_state(topic, msg, names, req)
     return decode_array(topic, msg)
+
+
+def encode_wrench_input(frame: str, force=(0.0, 0.0, 0.0), torque=(0.0, 0.0, 0.0)):
+    """geometry_msgs/WrenchStamped for /dhm/external_wrench_input: applied at ``frame`` (a
+    body frame of the human), force (N) and torque (N·m, about the frame origin) in world axes."""
+    from geometry_msgs.msg import WrenchStamped
+    msg = WrenchStamped()
+    msg.header.frame_id = frame
+    (msg.wrench.force.x, msg.wrench.force.y, msg.wrench.force.z) = map(float, force)
+    (msg.wrench.torque.x, msg.wrench.torque.y, msg.wrench.torque.z) = map(float, torque)
+    return msg
+
+
+def decode_wrench_input(msg, frames: Sequence[str], topic: str = EXTERNAL_WRENCH_INPUT) -> tuple[str, np.ndarray]:
+    """(frame, wrench (6,) fx fy fz tx ty tz) of a /dhm/external_wrench_input message.
+
+    ``header.frame_id`` names the point of application, one of ``frames`` (the run's
+    external bodies); force and torque are in world axes, as the scenario file's
+    perturbations and /dhm/external_wrench. The stamp is not used: the wrench acts from
+    the next step physics publishes and is held until replaced (zeros remove it).
+    """
+    try:
+        frame = str(msg.header.frame_id)
+        f, m = msg.wrench.force, msg.wrench.torque
+        w = np.array([f.x, f.y, f.z, m.x, m.y, m.z], dtype=float)
+    except (AttributeError, TypeError, ValueError) as exc:
+        raise MessageError(f"{topic}: not a WrenchStamped ({exc})") from None
+    if frame not in frames:
+        raise MessageError(f"{topic}: frame_id '{frame}' is not an external body of this run "
+                           f"{list(frames)} (perturbations.input_frames)")
+    if not np.isfinite(w).all():
+        raise MessageError(f"{topic}: non-finite wrench {w.tolist()} on '{frame}'")
+    return frame, w
 
 
 # ----------------------------------------------------------------------------- raw CDR

@@ -136,3 +136,59 @@ def test_recorder_drains_queued_messages_when_closed(tmp_path, ros_domain_id):
         rclpy.try_shutdown(context=ctx)
     with open_bag(dst) as r:
         assert r.counts == {t: 7 for t in M.TOPICS}
+
+
+def test_wrench_input_is_applied_from_the_next_state_and_bad_ones_dropped(ros_domain_id):
+    """/dhm/external_wrench_input: two bad inputs are dropped, the run goes on; a valid one
+    on grip_l is added from the next published state on, held, and compensated by the
+    controllers (the hand task still holds)."""
+    import numpy as np
+    ctx = rclpy.Context()
+    rclpy.init(context=ctx)
+    flat = {**load_params(CONFIG), "sim.duration": 0.6}
+    over = [Parameter(k, value=v) for k, v in flat.items()]
+    from fatigue_dhm_ros.nodes.base import spin as spin_nodes
+    from fatigue_dhm_ros.nodes.constrained_controller_node import ConstrainedControllerNode
+    from fatigue_dhm_ros.nodes.dummy_controller_node import DummyControllerNode
+    from fatigue_dhm_ros.nodes.fatigue_node import FatigueNode
+    from fatigue_dhm_ros.nodes.physics_node import INPUT_QOS, PhysicsNode
+    from fatigue_dhm_ros.nodes.strength_estimator_node import StrengthEstimatorNode
+    from geometry_msgs.msg import WrenchStamped
+    nodes = [cls(context=ctx, parameter_overrides=over) for cls in
+             (PhysicsNode, DummyControllerNode, StrengthEstimatorNode, FatigueNode, ConstrainedControllerNode)]
+    physics, constrained = nodes[0], nodes[4]
+    user = rclpy.create_node("user", context=ctx)
+    pub = user.create_publisher(WrenchStamped, M.EXTERNAL_WRENCH_INPUT, INPUT_QOS)
+    seen, errors, sent = {}, [], []
+
+    def on_step(k, inputs, step=physics.on_step):
+        if k >= 10 and not sent and pub.get_subscription_count() >= 1:
+            sent.append(k)
+            pub.publish(M.encode_wrench_input("pelvis_nowhere", (1.0, 0.0, 0.0)))
+            pub.publish(M.encode_wrench_input("grip_l", (float("nan"), 0.0, 0.0)))
+            pub.publish(M.encode_wrench_input("grip_l", (0.0, 0.0, -20.0)))
+        out = step(k, inputs)
+        seen[physics.stage.step_index] = physics.stage.physics.external_wrenches().copy()
+        return out
+
+    def on_constrained(k, inputs, step=constrained.on_step):
+        out = step(k, inputs)
+        errors.append(np.linalg.norm(constrained.stage.controller.state.com - constrained.stage.controller.com_task.target))
+        return out
+
+    physics.on_step = on_step
+    constrained.on_step = on_constrained
+    try:
+        code = spin_nodes(nodes, "events")
+    finally:
+        user.destroy_node()
+        rclpy.try_shutdown(context=ctx)
+    assert code == 0 and physics.error is None and physics.stage.step_index == 60
+    assert physics.dropped[M.EXTERNAL_WRENCH_INPUT] == 2
+    row = physics.stage.external_bodies.index("grip_l")
+    first = min(k for k, w in seen.items() if w[row, 2] == -20.0)
+    assert sent[0] < first < 60                                     # from a state after the input
+    assert all(seen[k][row, 2] == -20.0 for k in seen if k >= first)  # held
+    assert all(seen[k][row, 2] == 0.0 for k in seen if k < first)
+    print(f"input sent at step {sent[0]}, applied from state {first}; CoM error max {max(errors) * 1e3:.2f} mm")
+    assert max(errors) < 5e-3                                          # the CoM task holds (m)

@@ -116,7 +116,7 @@ class PerturbationSchedule:
         r.check_no_unknown(known)
         return cls(items, inputs)
 
-    # --- input wrench (the /dhm/external_wrench input of the physics node) ---
+    # --- input wrench (/dhm/external_wrench_input of the physics node) ---
     def set_input(self, frame: str, wrench) -> None:
         """Set the additive input wrench on ``frame`` (world frame, at its origin)."""
         if frame not in self._index:

@@ -248,7 +248,7 @@ class Physics:
         """Advance by ``sim.dt`` holding the joint torques ``tau36`` (names.COORDINATES).
 
         ``extra_wrench`` ``(nb, 6)`` (``external_bodies`` order, world frame): the input
-        wrench (the /dhm/external_wrench input), added to the scheduled perturbations from
+        wrench (as from /dhm/external_wrench_input), added to the scheduled perturbations from
         this step on and held until replaced.
         """
         if extra_wrench is not None:

@@ -54,6 +54,11 @@ class PhysicsStage:
             "external_wrench": np.array(self.physics.external_wrenches()).reshape(-1, 6),
         }
 
+    def set_input_wrench(self, frame: str, wrench) -> None:
+        """The /dhm/external_wrench_input on ``frame`` (world, at its origin), held from the
+        state published next; raises ValueError for a frame that is not an input frame."""
+        self.physics.set_input_wrench(frame, wrench)
+
     def prepare(self) -> None:
         """Precompute the torque-independent terms of the coming step (Physics.prepare):
         the physics node calls it after publishing state k, while the command is on its way."""

@@ -5,6 +5,13 @@ It starts step 0 only after the ready handshake of every node of the graph, and 
 after ``sim.duration`` (``sim.duration / sim.dt`` published states). It fails the run
 when no torque command arrives within ``launch.timeout + max(1 s, launch.timeout)``
 (after the waiting stages have named their missing input) or the simulation diverges.
+
+It also takes a user's wrench on ``/dhm/external_wrench_input`` (geometry_msgs/WrenchStamped,
+``header.frame_id`` = a body of the run, force and torque in world axes; messages.py
+``decode_wrench_input``), at any time: the wrench is added from the next state it publishes
+on (so the controllers know it, zero-order hold as the scheduled perturbations) and held
+until replaced; /dhm/external_wrench and the bag carry the applied sum. A bad input is
+logged and dropped.
 """
 
 from __future__ import annotations
@@ -13,12 +20,18 @@ import json
 import sys
 import time
 
+from geometry_msgs.msg import WrenchStamped
+from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
 from std_msgs.msg import String
 
 from .. import messages as M
 from ..core.scenario import Scenario
 from ..core.stages import PhysicsStage
 from .base import READY, READY_SUB_QOS, LoopNode, StageFailure, expected_nodes, main_for
+
+
+INPUT_QOS = QoSProfile(depth=10, reliability=ReliabilityPolicy.RELIABLE,
+                       history=HistoryPolicy.KEEP_LAST, durability=DurabilityPolicy.VOLATILE)
 
 
 class PhysicsNode(LoopNode):
@@ -35,6 +48,9 @@ class PhysicsNode(LoopNode):
         self.rate = None
         self._sent_at = None
         self.create_subscription(String, READY, self._on_ready_msg, READY_SUB_QOS)
+        self.create_subscription(WrenchStamped, M.EXTERNAL_WRENCH_INPUT, self._on_wrench_input, INPUT_QOS)
+        self.dropped[M.EXTERNAL_WRENCH_INPUT] = 0
+        self._pending_wrenches: dict[str, object] = {}
         # the stages report a missing input after launch.timeout (checked every 0.5 s);
         # physics gives them time to do so before it fails the run
         self.fail_after = self.cfg.timeout + max(1.0, self.cfg.timeout)
@@ -80,6 +96,25 @@ class PhysicsNode(LoopNode):
             self.fail(StageFailure(f"no {M.TORQUE_COMMAND} for step {self.stage.step_index} after "
                                    f"{self.fail_after:.1f} s (the waiting stages above name their missing input)"))
 
+    # ------------------------------------------------------------------ input wrench
+    def _on_wrench_input(self, msg: WrenchStamped) -> None:
+        try:
+            frame, wrench = M.decode_wrench_input(msg, self.stage.external_bodies)
+        except M.MessageError as exc:
+            self.dropped[M.EXTERNAL_WRENCH_INPUT] += 1
+            self.get_logger().error(f"dropped invalid message: {exc}")
+            return
+        self._pending_wrenches[frame] = wrench
+        if not self.running:            # before step 0: part of the first state
+            self._apply_pending_wrenches()
+
+    def _apply_pending_wrenches(self) -> None:
+        for frame, wrench in self._pending_wrenches.items():
+            self.stage.set_input_wrench(frame, wrench)
+            self.get_logger().info(f"{M.EXTERNAL_WRENCH_INPUT}: {wrench.tolist()} on '{frame}' from "
+                                   f"step {self.stage.step_index} (t = {self.stage.time:.2f} s)")
+        self._pending_wrenches.clear()
+
     # ------------------------------------------------------------------ loop
     def publish_state(self) -> None:
         k = self.stage.step_index
@@ -99,6 +134,7 @@ class PhysicsNode(LoopNode):
         if k != self.stage.step_index:
             raise StageFailure(f"torque command of step {k} while at step {self.stage.step_index}")
         self.stage.apply(inputs[M.TORQUE_COMMAND].effort)
+        self._apply_pending_wrenches()      # from the state published next
         if self.stage.step_index >= self.steps:
             wall = time.perf_counter() - self._t0
             self.rate = self.steps / max(wall, 1e-9)
