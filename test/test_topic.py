@@ -77,3 +77,51 @@ def test_echo_reports_contract_violation(tmp_path, ros_domain_id):
     assert res.returncode == 0, res.stderr
     assert "INVALID: /dhm/max_torque: negative maximum -3.0 at joint=arm_add_r, direction=negative" in res.stdout
     assert "arm_add_r" in res.stdout and "positive" in res.stdout
+
+
+def test_push_applies_a_wrench_input_to_a_waiting_physics_node(ros_domain_id):
+    """`topic push` reaches a physics node (here one waiting for its graph, so the wrench is
+    part of its first state); a frame that is not a body of the run is dropped by physics."""
+    import threading
+
+    import numpy as np
+    import rclpy
+    from rclpy.executors import SingleThreadedExecutor
+    from rclpy.parameter import Parameter
+
+    from fatigue_dhm_ros.core.params import load_params
+    from fatigue_dhm_ros.nodes.physics_node import PhysicsNode
+    from test_nodes import CONFIG
+
+    ctx = rclpy.Context()
+    rclpy.init(context=ctx)
+    over = [Parameter(k, value=v) for k, v in load_params(CONFIG).items()]
+    physics = PhysicsNode(context=ctx, parameter_overrides=over)
+    ex = SingleThreadedExecutor(context=ctx)
+    ex.add_node(physics)
+    spinner = threading.Thread(target=ex.spin, daemon=True)
+    spinner.start()
+    try:
+        res = run("push", "grip_l", "--force", 0, 0, -20, "--timeout", 60)
+        assert res.returncode == 0, res.stderr
+        assert "on 'grip_l'" in res.stdout
+        res = run("push", "no_such_frame", "--force", 1, 0, 0, "--timeout", 60)
+        assert res.returncode == 0, res.stderr
+        # acknowledged = in physics' queue; its callback runs on the spinner thread
+        import time
+        end = time.monotonic() + DEADLINE
+        while physics.dropped[M.EXTERNAL_WRENCH_INPUT] < 1 and time.monotonic() < end:
+            time.sleep(0.01)
+    finally:
+        ex.shutdown()
+        spinner.join(timeout=10)
+        physics.destroy_node()
+        rclpy.try_shutdown(context=ctx)
+    row = physics.stage.external_bodies.index("grip_l")
+    np.testing.assert_array_equal(physics.stage.physics.external_wrenches()[row], [0, 0, -20, 0, 0, 0])
+    assert physics.dropped[M.EXTERNAL_WRENCH_INPUT] == 1
+
+
+def test_push_without_physics_times_out_naming_the_topic(ros_domain_id):
+    res = run("push", "grip_l", "--force", 0, 0, -20, "--timeout", 0.5)
+    assert res.returncode == 1 and "no subscriber of /dhm/external_wrench_input" in res.stderr

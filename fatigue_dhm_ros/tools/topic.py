@@ -1,11 +1,13 @@
-"""``fatigue-dhm topic list|info|echo|hz``: introspection through the rclpy graph API.
+"""``fatigue-dhm topic list|info|echo|hz|push``: introspection through the rclpy graph API.
 
 ``echo`` decodes the contract layouts into named rows and columns (joint names,
 directions, compartments, fields; task and body names from the graph's ready messages
 when a constrained controller is running) and reports a message that breaks the
 contract with the validation error instead. Discovery takes a few seconds here: ``list``
 spins ``--spin-time`` seconds (or until ``--wait-for`` topics appear); ``info``, ``echo``
-and ``hz`` wait until the topic has a publisher.
+and ``hz`` wait until the topic has a publisher. ``push`` publishes one wrench input
+(``ros2 topic pub`` of a WrenchStamped on a Jazzy install does the same) once the
+physics node subscribes, and returns when physics has acknowledged it.
 """
 
 from __future__ import annotations
@@ -40,6 +42,15 @@ def register(sub) -> None:
     q.add_argument("-n", "--count", type=int, default=0, help="exit after N messages (0 = never)")
     q.add_argument("--timeout", type=float, default=10.0, help="s to wait for a publisher")
     q.set_defaults(func=cmd_hz)
+    q = tsub.add_parser("push", help="apply a wrench at a body of the running graph "
+                                     "(/dhm/external_wrench_input, held until replaced; zeros remove it)")
+    q.add_argument("frame", help="body frame of the run, e.g. grip_l (perturbations.input_frames)")
+    q.add_argument("--force", type=float, nargs=3, default=(0.0, 0.0, 0.0), metavar=("FX", "FY", "FZ"),
+                   help="N, world axes")
+    q.add_argument("--torque", type=float, nargs=3, default=(0.0, 0.0, 0.0), metavar=("TX", "TY", "TZ"),
+                   help="N·m about the frame origin, world axes")
+    q.add_argument("--timeout", type=float, default=10.0, help="s to wait for the physics node")
+    q.set_defaults(func=cmd_push)
 
 
 class _Graph:
@@ -209,3 +220,26 @@ def hz_report(wall: list[float], sim: list[int]) -> str:
     if steps:
         text += f"  sim rate: {1.0 / (statistics.fmean(steps) * 1e-9):.3f} msgs per sim s"
     return text
+
+
+@_with_graph
+def cmd_push(args, g) -> int:
+    from .. import messages as M
+    from ..nodes.physics_node import INPUT_QOS
+    from geometry_msgs.msg import WrenchStamped
+
+    msg = M.encode_wrench_input(args.frame, args.force, args.torque)
+    pub = g.node.create_publisher(WrenchStamped, M.EXTERNAL_WRENCH_INPUT, INPUT_QOS)
+    end = time.monotonic() + args.timeout
+    while pub.get_subscription_count() < 1:
+        if time.monotonic() > end:
+            raise LookupError(f"no subscriber of {M.EXTERNAL_WRENCH_INPUT} (a running physics node) "
+                              f"after {args.timeout:.0f} s")
+        g.spin(0.05)
+    pub.publish(msg)
+    from rclpy.duration import Duration
+    if not pub.wait_for_all_acked(Duration(seconds=max(0.0, end - time.monotonic()))):
+        raise LookupError(f"physics did not acknowledge the wrench within {args.timeout:.0f} s")
+    print(f"{M.EXTERNAL_WRENCH_INPUT}: force {list(args.force)} N, torque {list(args.torque)} N·m "
+          f"on '{args.frame}' (world axes), from physics' next step; physics logs whether it took it")
+    return 0
