@@ -568,8 +568,13 @@ class _CdrTemplate:
         buf = bytearray(self.bytes)
         if self.stamp is not None:
             struct.pack_into("<iI", buf, self.stamp, sec, nsec)
+        if len(arrays) != len(self.doubles):
+            raise MessageError(f"CDR template: {len(arrays)} arrays for {len(self.doubles)} sequences")
         for (off, count), a in zip(self.doubles, arrays):
-            buf[off:off + 8 * count] = np.ascontiguousarray(a, dtype="<f8").tobytes()
+            data = np.ascontiguousarray(a, dtype="<f8").tobytes()
+            if len(data) != 8 * count:      # a slice of another length would resize the buffer
+                raise MessageError(f"CDR template: {len(data) // 8} values for a sequence of {count}")
+            buf[off:off + 8 * count] = data
         return bytes(buf)
 
     def matches(self, raw: bytes) -> bool:

@@ -287,3 +287,11 @@ def test_stamp_of_cdr_matches_deserialization_for_odd_layouts():
     empty = M.serialize(Float64MultiArray())
     with pytest.raises(M.MessageError, match="no sim time"):
         M.stamp_ns_of_cdr(M.ARRAY_TYPE, empty)
+
+
+def test_cdr_template_refuses_arrays_of_another_size():
+    tpl = M._array_template(M.MAX_TORQUE, (NJ, 2))
+    with pytest.raises(M.MessageError, match="values for a sequence of 74"):
+        tpl.fill(0, 0, np.zeros(73))
+    with pytest.raises(M.MessageError, match="1 arrays for 0 sequences"):
+        M._clock_template().fill(0, 0, np.zeros(1))
