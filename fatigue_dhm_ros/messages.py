@@ -44,7 +44,6 @@ EXTERNAL_WRENCH_INPUT = "/dhm/external_wrench_input"
 """Not a contract topic: a user's wrench on a body of the human (geometry_msgs/WrenchStamped,
 see :func:`decode_wrench_input`); physics applies it from its next state on, and the
 applied sum is what /dhm/external_wrench (and so the bag) carries."""
-WRENCH_STAMPED_TYPE = "geometry_msgs/msg/WrenchStamped"
 
 CLOCK_TYPE = "rosgraph_msgs/msg/Clock"
 JOINT_STATE_TYPE = "sensor_msgs/msg/JointState"
@@ -258,6 +257,14 @@ class JointStateData(NamedTuple):
     effort: np.ndarray
 
 
+def _expected_shape(spec: TopicSpec, shape: Sequence[int | None] | None) -> list[int | None]:
+    """The layout's axis sizes with the per-run ``shape`` pinned in (None: any size)."""
+    want = list(spec.shape())
+    if shape is not None:
+        want = [s if s is not None else w for s, w in zip(shape, want)]
+    return want
+
+
 def _array_spec(topic: str) -> TopicSpec:
     spec = TOPICS.get(topic)
     if spec is None or spec.labels is None:
@@ -285,10 +292,7 @@ def decode_array(topic: str, msg, shape: Sequence[int | None] | None = None) -> 
         raise MessageError(f"{topic}: not a Float64MultiArray ({exc})") from None
     if labels != list(spec.labels):
         raise MessageError(f"{topic}: labels {labels}, expected {list(spec.labels)}")
-    want = list(spec.shape())
-    if shape is not None:
-        want = [s if s is not None else w for s, w in zip(shape, want)]
-    for label, w, got in zip(labels, want, sizes):
+    for label, w, got in zip(labels, _expected_shape(spec, shape), sizes):
         if w is not None and w != got:
             raise MessageError(f"{topic}: axis '{label}' has size {got}, expected {w}")
     rowmajor = _row_major(sizes)
@@ -386,11 +390,22 @@ def decode_joint_state(topic: str, msg, names: Sequence[str] = N.COORDINATES,
             continue
         if v.size != len(names):
             raise MessageError(f"{topic}: {f} has {v.size} values for {len(names)} joint names")
-        bad = ~np.isfinite(v)
-        if bad.any():
-            i = int(np.argmax(bad))
-            raise MessageError(f"{topic}: non-finite {f} {v[i]} at joint {names[i]}")
+        _check_finite_field(topic, f, v, names)
     return JointStateData(t, *(fields[f].copy() for f in ("position", "velocity", "effort")))
+
+
+def _check_finite_field(topic: str, field: str, v: np.ndarray, names: Sequence[str]) -> None:
+    """MessageError naming the first non-finite value of a JointState field and its joint."""
+    bad = ~np.isfinite(v)
+    if bad.any():
+        i = int(np.argmax(bad))
+        raise MessageError(f"{topic}: non-finite {field} {v[i]} at joint {names[i]}")
+
+
+def required_fields(topic: str) -> tuple[str, ...]:
+    """The JointState fields a contract topic must fill: all three on /dhm/joint_states,
+    ``effort`` on the torque topics."""
+    return ("position", "velocity", "effort") if topic == JOINT_STATES else ("effort",)
 
 
 def decode_clock(msg, topic: str = CLOCK) -> float:
@@ -409,8 +424,7 @@ def decode(topic: str, msg, names: Sequence[str] = N.COORDINATES):
     if spec.msgtype == CLOCK_TYPE:
         return decode_clock(msg, topic)
     if spec.msgtype == JOINT_STATE_TYPE:
-        req = ("position", "velocity", "effort") if topic == JOINT_STATES else ("effort",)
-        return decode_joint_state(topic, msg, names, req)
+        return decode_joint_state(topic, msg, names, required_fields(topic))
     return decode_array(topic, msg)
 
 
@@ -742,17 +756,13 @@ class _Stamp(NamedTuple):
 
 
 def _array_sizes_ok(spec: TopicSpec, sizes, shape) -> bool:
-    want = list(spec.shape())
-    if shape is not None:
-        want = [s if s is not None else w for s, w in zip(shape, want)]
-    return all(w is None or w == s for w, s in zip(want, sizes))
+    return all(w is None or w == s for w, s in zip(_expected_shape(spec, shape), sizes))
 
 
 def _decode_joint_state_cdr(topic, raw, names) -> JointStateData | None:
     """The template path of :func:`decode_cdr` for JointState, None if no template matches."""
-    n = len(names)
-    required = ("position", "velocity", "effort") if topic == JOINT_STATES else ("effort",)
-    counts = tuple(n if f in required else 0 for f in ("position", "velocity", "effort"))
+    required = required_fields(topic)
+    counts = tuple(len(names) if f in required else 0 for f in ("position", "velocity", "effort"))
     tpl = _joint_state_template(names, counts)
     if not tpl.matches(raw):
         return None
@@ -761,11 +771,8 @@ def _decode_joint_state_cdr(topic, raw, names) -> JointStateData | None:
     values = iter(arrays)
     fields = [next(values).copy() if c else _EMPTY.copy() for c in counts]
     for f, v in zip(("position", "velocity", "effort"), fields):
-        if v.size and not math.isfinite(float(v.sum())):
-            bad = ~np.isfinite(v)
-            if bad.any():
-                i = int(np.argmax(bad))
-                raise MessageError(f"{topic}: non-finite {f} {v[i]} at joint {names[i]}")
+        if v.size and not math.isfinite(float(v.sum())):   # the culprit only when it fails
+            _check_finite_field(topic, f, v, names)
     return JointStateData(t, *fields)
 
 

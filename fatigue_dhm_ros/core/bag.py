@@ -1,8 +1,8 @@
 """rosbag2 bags (mcap by default, sqlite3 selectable) written and read with ``rosbags``.
 
-No rclpy here: :class:`BagWriter` takes CDR bytes (``messages.serialize`` makes them
-from rclpy messages, exactly as a publisher puts them on the wire; the recorder passes
-what it received). Every connection is registered with the loop's offered QoS
+No rclpy here: :class:`BagWriter` takes CDR bytes (``messages.step_cdr`` makes them
+from a step's arrays, as the nodes publish them; ``messages.serialize`` from rclpy
+messages; the recorder passes what it received). Every connection is registered with the loop's offered QoS
 (reliable, keep_last, volatile) so ``ros2 bag play`` republishes with it. Run metadata
 goes into the bag's ``custom_data`` (metadata.yaml *and* the mcap ``rosbag2`` record):
 string values as is, anything else as JSON.

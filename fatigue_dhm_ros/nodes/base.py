@@ -184,8 +184,10 @@ class LoopNode(Node):
         self.qos = loop_qos(self.cfg.qos_depth)
         self.pubs = {t: self.create_publisher(msg_class(M.TOPICS[t].msgtype), t, self.qos)
                      for t in self.outputs}
+        # inputs arrive as serialized bytes (messages.decode_cdr reads the contract layouts
+        # in place) and outputs are published as bytes (messages.cdr_*): no message objects
         self.subs = {t: self.create_subscription(msg_class(M.TOPICS[t].msgtype), t,
-                                                 partial(self._on_input, t), self.qos, raw=self.RAW)
+                                                 partial(self._on_input, t), self.qos, raw=True)
                      for t in self.inputs}
         self.dropped: dict[str, int] = {t: 0 for t in self.inputs}
         self.shapes: dict[str, tuple] = {}
@@ -203,10 +205,6 @@ class LoopNode(Node):
         self.ready_pub = self.create_publisher(String, READY, READY_QOS)
         self._ready_timer = self.create_timer(0.02, self._check_ready)
         self._watchdog = self.create_timer(0.5, self._check_waiting)
-
-    RAW = True
-    """Inputs arrive as serialized bytes (messages.decode_cdr reads the contract layouts in
-    place) and outputs are published as bytes (messages.cdr_*): no message objects."""
 
     # ------------------------------------------------------------------ handshake
     def ready_info(self) -> dict:
