@@ -185,7 +185,6 @@ class Physics:
             self._corner_local[i] = oMs.rotation.T @ (self.data.oMf[c].translation - oMs.translation)
         self._corner_local3 = self._corner_local.reshape(2, k_foot, 3)
         self._wrenches = np.zeros((2, 6))
-        self._ext_now = np.zeros((len(self.external_bodies), 6))
 
         if config.contact_model == "rigid6d":
             self._rcm = []

@@ -312,9 +312,8 @@ class LQPController:
         self._shared = entry
         self._foot_corners = [np.nonzero(self.corner_foot == f)[0] for f in (0, 1)]
         self._frame_ids: dict[str, int] = {}
-        # √w / s_i of the torque regularisation (rows W^½ T of the least-squares system)
-        self._torque_sw = (np.sqrt(config.torque_weight)
-                           / np.maximum(np.asarray(human.effort_limit, dtype=float), 1.0))
+        # √w / s_i of the torque regularisation task (rows W^½ T of the least-squares system)
+        self._torque_sw = np.sqrt(self.torque_task.weight) / self.torque_task.scale
         self._torque_sw_col = self._torque_sw[:, None]
         # force generator of one foot: rows (f; m), 3 columns per corner: [I; [r]×]
         k = len(self._foot_corners[0])
