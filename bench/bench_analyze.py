@@ -34,6 +34,7 @@ from fatigue_dhm_ros import messages  # noqa: E402
 from fatigue_dhm_ros.core import bag as bagmod  # noqa: E402
 from fatigue_dhm_ros.core import names  # noqa: E402
 from fatigue_dhm_ros.core.rundata import TOPIC_FIELDS, load_run  # noqa: E402
+from fatigue_dhm_ros.messages.types import typestore  # noqa: E402
 
 
 def cpu(fn):
@@ -50,7 +51,7 @@ def make_bag(path: Path) -> None:
 
 def per_message(topic, raws):
     """The loader before decode_columns: rosbags' deserializer and the validating decoders."""
-    ts = bagmod.typestore()
+    ts = typestore()
     msgtype = messages.SPECS[topic].msgtype
     for raw in raws:
         msg = ts.deserialize_cdr(raw, msgtype)

@@ -13,13 +13,15 @@ from test_messages import make_step
 from fatigue_dhm_ros import messages
 from fatigue_dhm_ros.core import bag
 from fatigue_dhm_ros.core.params import load_params
+from fatigue_dhm_ros.core.provenance import run_metadata
+from fatigue_dhm_ros.tools.stop_signals import sigterm_as_exit
 
 CONTRACT = {t: s.msgtype for t, s in messages.TOPICS.items()}
 PARAMS = {"sim.dt": 0.01, "fatigue.groups.shoulder.F": 0.01, "human.sex": "female"}
 
 
 def write_bag(path, storage="mcap", steps=5):
-    meta = bag.run_metadata(PARAMS, task=["hand_r", "hand_l"], body=["hand_r"], scenario="unit")
+    meta = run_metadata(PARAMS, task=["hand_r", "hand_l"], body=["hand_r"], scenario="unit")
     with bag.BagWriter(path, storage, meta) as w:
         for k in range(steps):
             messages.record_step(w, make_step(k, seed=k))
@@ -96,9 +98,10 @@ SIGTERM_SCRIPT = """
 import sys, itertools
 from fatigue_dhm_ros import messages
 from fatigue_dhm_ros.core import bag
+from fatigue_dhm_ros.tools.stop_signals import sigterm_as_exit
 sys.path.insert(0, {testdir!r})
 from test_messages import make_step
-with bag.sigterm_as_exit(), bag.BagWriter({path!r}, {storage!r}, {{"note": "sigterm"}}) as w:
+with sigterm_as_exit() as guard, bag.BagWriter({path!r}, {storage!r}, {{"note": "sigterm"}}, guard=guard) as w:
     for k in itertools.count():
         messages.record_step(w, make_step(k))
         if k == 2:
@@ -209,7 +212,7 @@ def test_signal_inside_a_write_takes_effect_after_it(tmp_path, storage):
     of test_sigterm_leaves_readable_bag) must not split the write: metadata == storage."""
     path = tmp_path / "run"
     with pytest.raises(SystemExit):
-        with bag.sigterm_as_exit(), bag.BagWriter(path, storage, {"note": "mid-write"}) as w:
+        with sigterm_as_exit() as guard, bag.BagWriter(path, storage, {"note": "mid-write"}, guard=guard) as w:
             messages.record_step(w, make_step(0))
             store = w._writer.storage.write
 

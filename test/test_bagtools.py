@@ -15,6 +15,8 @@ from test_launcher import CONFIG, DEADLINE, Watcher
 from fatigue_dhm_ros import messages
 from fatigue_dhm_ros.core import bag as bagio
 from fatigue_dhm_ros.core.bagrecover import recover_bag
+from fatigue_dhm_ros.core.provenance import run_metadata
+from fatigue_dhm_ros.messages.types import loop_qos
 from fatigue_dhm_ros.tools import launcher
 
 
@@ -52,7 +54,7 @@ def test_info_matches_metadata_yaml(tmp_path):
 @pytest.mark.parametrize("compression", ["zstd", "lz4"])
 def test_compressed_chunks_are_smaller_and_read_back(tmp_path, compression):
     plain, packed = tmp_path / "plain", tmp_path / compression
-    meta = bagio.run_metadata({"sim.dt": 0.01})
+    meta = run_metadata({"sim.dt": 0.01})
     from test_messages import make_step
     for path, comp in ((plain, "none"), (packed, compression)):
         with bagio.BagWriter(path, "mcap", meta, compression=comp) as w:
@@ -176,10 +178,11 @@ sys.path.insert(0, {test_dir!r})
 from test_messages import make_step
 from fatigue_dhm_ros import messages
 from fatigue_dhm_ros.core import bag
+from fatigue_dhm_ros.core.provenance import run_metadata
 # the writer's wall clock, driven here: how long the writes take (a loaded host) cannot add commits
 clock = [1000.0]
 bag.time = types.SimpleNamespace(monotonic=lambda: clock[0])
-meta = bag.run_metadata({{"sim.dt": 0.01}}, task=["hand_r", "hand_l"], body=["hand_r"], scenario="killed")
+meta = run_metadata({{"sim.dt": 0.01}}, task=["hand_r", "hand_l"], body=["hand_r"], scenario="killed")
 w = bag.BagWriter({path!r}, "sqlite3", meta).__enter__()
 for k in range(50):
     messages.record_step(w, make_step(k, seed=0))
@@ -221,7 +224,7 @@ def test_killed_sqlite3_recording_recovers_every_committed_message(tmp_path):
     out = tmp_path / "killed_recovered"
     with bagio.open_bag(full) as a, bagio.open_bag(out) as b:
         original, got = list(a.raw_messages()), list(b.raw_messages())
-        assert b.metadata["scenario"] == "killed" and b.connections[0].ext.offered_qos_profiles == [bagio.loop_qos()]
+        assert b.metadata["scenario"] == "killed" and b.connections[0].ext.offered_qos_profiles == [loop_qos()]
     assert len(got) == 51 * len(messages.TOPICS) and got == original[: len(got)]
     assert "Storage id:        sqlite3" in cli("bag", "info", out).stdout
     res = cli("analyze", out, "--out", tmp_path / "analysis", "--no-kinematics")

@@ -3,8 +3,8 @@ import pytest
 from test_messages import make_step
 
 from fatigue_dhm_ros import messages
-from fatigue_dhm_ros.core.bag import typestore
 from fatigue_dhm_ros.messages.bundle import BUNDLE_TYPE, pack_bundle, unpack_bundle
+from fatigue_dhm_ros.messages.types import typestore
 
 
 def state_parts():

@@ -11,8 +11,9 @@ from mcap.reader import make_reader
 from rosbags.rosbag2 import StoragePlugin, Writer
 
 from fatigue_dhm_ros import messages
-from fatigue_dhm_ros.core.bag import BagError, open_bag, typestore
+from fatigue_dhm_ros.core.bag import BagError, open_bag
 from fatigue_dhm_ros.core.chunk_crc import check_mcap
+from fatigue_dhm_ros.messages.types import typestore
 
 T = 400   # steps: some 20 chunks of 64 KiB
 
@@ -26,7 +27,8 @@ def _bag(path, compression="none"):
     from test_analysis import make_run, steps_of
     from test_rundata import HUMAN
 
-    from fatigue_dhm_ros.core.bag import BagWriter, run_metadata
+    from fatigue_dhm_ros.core.bag import BagWriter
+    from fatigue_dhm_ros.core.provenance import run_metadata
     with BagWriter(path, "mcap", run_metadata(HUMAN, task=("hand_r", "hand_l"), body=("hand_r",)),
                    compression=compression) as w:
         for sd in steps_of(make_run(T=T)):

@@ -83,9 +83,9 @@ def test_a_parameter_this_version_no_longer_has_is_named(tmp_path):
     """A bag from an (imagined) older version whose parameter was since removed: `params`
     writes the file (nothing lost) and fails with exit 2 naming the key and the version."""
     from fatigue_dhm_ros import messages
-    from fatigue_dhm_ros.core.bag import BagWriter, run_metadata
+    from fatigue_dhm_ros.core.bag import BagWriter
     from fatigue_dhm_ros.core.params import dump_params
-    from fatigue_dhm_ros.core.provenance import resolved_params
+    from fatigue_dhm_ros.core.provenance import resolved_params, run_metadata
 
     flat = {"sim.dt": 0.01, "sim.duration": 0.02}
     meta = run_metadata(flat)

@@ -4,7 +4,8 @@ import pytest
 
 from fatigue_dhm_ros import messages
 from fatigue_dhm_ros.core import names
-from fatigue_dhm_ros.core.bag import BagWriter, run_metadata
+from fatigue_dhm_ros.core.bag import BagWriter
+from fatigue_dhm_ros.core.provenance import run_metadata
 from fatigue_dhm_ros.core.rundata import RunDataError, load_run, parse_metadata
 from fatigue_dhm_ros.core.stepdata import StepData
 
@@ -31,7 +32,7 @@ def synthetic_step(k, dt=0.01, nb=1, nt=2):
 def write_bag(path, steps, metadata=None, storage="mcap", topics=None, extra=None, params=HUMAN,
               task=("hand_r", "hand_l"), body=("hand_r",)):
     """Write StepData rows as contract messages with the project's BagWriter + encoders and
-    the metadata ``bag.run_metadata`` makes (as ``simulate`` does); ``metadata`` overrides entries.
+    the metadata ``provenance.run_metadata`` makes (as ``simulate`` does); ``metadata`` overrides entries.
 
     ``topics``: only these topics (default all); ``extra``: [(StepData, topics)] written for
     additional, partial steps.
@@ -120,7 +121,7 @@ def test_truncated_mcap_names_the_file(tmp_path):
 
 
 def test_foreign_bag_lists_missing_topics(tmp_path):
-    from fatigue_dhm_ros.core.bag import typestore
+    from fatigue_dhm_ros.messages.types import typestore
     ts = typestore()
     String = ts.types["std_msgs/msg/String"]
     raw = ts.serialize_cdr(String(data="hello"), "std_msgs/msg/String")

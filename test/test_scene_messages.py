@@ -5,7 +5,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from fatigue_dhm_ros.core.bag import open_bag, typestore
+from fatigue_dhm_ros.core.bag import open_bag
 from fatigue_dhm_ros.core.loop import Loop
 from fatigue_dhm_ros.core.scenario import Scenario
 from fatigue_dhm_ros.core.tf import TfTree
@@ -19,6 +19,7 @@ from fatigue_dhm_ros.messages.scene import (
     tf_cdr,
     wrench_message,
 )
+from fatigue_dhm_ros.messages.types import typestore
 from fatigue_dhm_ros.tools.simulate import simulate
 
 CONFIG = Path(__file__).resolve().parents[1] / "config" / "reference.yaml"

@@ -135,7 +135,7 @@ def test_a_live_subscriber_gets_what_the_bag_records(tmp_path, ctx):
     sim = tmp_path / "sim"
     assert simulate(str(CONFIG), DURATION, str(sim)) == 300
     want = viewer_messages(sim, (messages.MARKERS, LEFT_FOOT, messages.TF))
-    from fatigue_dhm_ros.core.bag import typestore
+    from fatigue_dhm_ros.messages.types import typestore
     ts = typestore()
 
     def values(topic, msgtype, raw):
@@ -156,8 +156,8 @@ def test_a_live_subscriber_gets_what_the_bag_records(tmp_path, ctx):
 
 
 def test_viewer_stamps_are_read_in_place():
-    from fatigue_dhm_ros.core.bag import typestore
     from fatigue_dhm_ros.messages.scene import WRENCH, _serialize, wrench_message
+    from fatigue_dhm_ros.messages.types import typestore
 
     raw = _serialize(wrench_message("sole_l", np.arange(6.0), 12, 340_000_000), WRENCH)
     assert viewer_stamp_ns(WRENCH, raw) == 12_340_000_000
@@ -191,7 +191,7 @@ def test_tf_messages_are_the_bags_bytes_in_rclpy(ctx):
                                     t.transform.rotation.w] for t in msg.transforms], quat)
     # rclpy's bytes, read back by rosbags and written again, are the bag's (Fast CDR leaves the
     # alignment padding as its buffer had it, so the raw bytes may differ there only)
-    from fatigue_dhm_ros.core.bag import typestore
+    from fatigue_dhm_ros.messages.types import typestore
     ts = typestore()
     assert bytes(ts.serialize_cdr(ts.deserialize_cdr(serialize_message(msg), TF_TYPE), TF_TYPE)) == raw
     with pytest.raises(ValueError, match="stamp"):

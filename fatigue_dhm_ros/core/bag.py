@@ -8,13 +8,14 @@ goes into the bag's ``custom_data`` (metadata.yaml *and* the mcap ``rosbag2`` re
 string values as is, anything else as JSON.
 
 A writer always finalises: leaving its ``with`` block by an exception, KeyboardInterrupt
-or SystemExit closes the bag (index + metadata.yaml) instead of aborting it, an
-interpreter exit closes a writer still open, and :func:`sigterm_as_exit` turns SIGTERM
-into SystemExit so a stopped run still leaves a readable bag. While it is active, a signal
-that arrives in the middle of a ``write`` or ``close`` on the main thread takes effect when
-that call returns: a write is never cut in half (rosbags stores the message and *then*
-counts it, so an exception in between left a bag whose metadata.yaml disagreed with its
-storage by one message).
+or SystemExit closes the bag (index + metadata.yaml) instead of aborting it, and an
+interpreter exit closes a writer still open (each open writer registers its own ``close``
+with :mod:`atexit` and withdraws it when closed). Signals are the application's: a command
+that turns SIGTERM into SystemExit (tools/stop_signals.py ``sigterm_as_exit``) passes the
+writer a ``guard`` (:class:`WriteGuard`), entered and left around every ``write`` and
+``close``, so a signal that arrives in the middle of one takes effect when it returns: a
+write is never cut in half (rosbags stores the message and *then* counts it, so an exception
+in between left a bag whose metadata.yaml disagreed with its storage by one message).
 
 A writer killed outright (SIGKILL, power loss) cannot finalise: mcap bags are written in
 small chunks (``chunk_bytes``, 64 KiB by default: rosbags' own 1 MiB would hold some 130
@@ -37,23 +38,20 @@ from __future__ import annotations
 
 import atexit
 import contextlib
-import functools
 import json
 import math
-import signal
 import struct
 import threading
 import time
-import weakref
 import zlib
 from pathlib import Path
-from typing import Any, Iterable, Iterator, Mapping
+from typing import Any, Iterable, Iterator, Mapping, Protocol
 
-from rosbags.interfaces import Qos, QosDurability, QosHistory, QosLiveliness, QosReliability, QosTime
+from rosbags.interfaces import Qos
 from rosbags.rosbag2 import CompressionFormat, CompressionMode, StoragePlugin, Writer, WriterError
-from rosbags.typesys import Stores, get_typestore
 
 from ..errors import FatigueDHMError
+from ..messages.types import loop_qos, typestore
 from .bag_formats import COMPRESSIONS, STORAGE_NAMES  # noqa: F401 (COMPRESSIONS: re-exported)
 from .namespace import NAMESPACE, contract_name
 
@@ -76,64 +74,8 @@ class BagError(FatigueDHMError, RuntimeError):
     """A bag cannot be written or read; the message names the file and what is wrong."""
 
 
-@functools.cache
-def typestore():
-    """The ROS 2 Jazzy typestore: the one the whole package uses (bags, CDR reference), built once."""
-    return get_typestore(Stores.ROS2_JAZZY)
-
-
-def loop_qos(depth: int = 1000) -> Qos:
-    """The contract QoS of the loop topics: reliable, keep_last(depth), volatile."""
-    zero = QosTime(sec=0, nsec=0)
-    return Qos(history=QosHistory.KEEP_LAST, depth=depth, reliability=QosReliability.RELIABLE,
-               durability=QosDurability.VOLATILE, deadline=zero, lifespan=zero,
-               liveliness=QosLiveliness.AUTOMATIC, liveliness_lease_duration=zero,
-               avoid_ros_namespace_conventions=False)
-
-
-def latched_qos() -> Qos:
-    """QoS of a once-published topic (/robot_description, /tf_static): reliable, keep_last(1),
-    transient local, so a late subscriber (or ``ros2 bag play``) still gets it."""
-    zero = QosTime(sec=0, nsec=0)
-    return Qos(history=QosHistory.KEEP_LAST, depth=1, reliability=QosReliability.RELIABLE,
-               durability=QosDurability.TRANSIENT_LOCAL, deadline=zero, lifespan=zero,
-               liveliness=QosLiveliness.AUTOMATIC, liveliness_lease_duration=zero,
-               avoid_ros_namespace_conventions=False)
-
-
 def _encode_meta(value: Any) -> str:
     return value if isinstance(value, str) else json.dumps(value, sort_keys=True)
-
-
-def run_metadata(params: Mapping[str, Any], *, task=(), body=(), joint=None, contact=None,
-                 scenario: Any = None, **extra: Any) -> dict[str, Any]:
-    """The custom metadata every run's bag carries (contract: a bag alone re-runs a result).
-
-    ``params``: the flat parameters of the run; stored, every default resolved
-    (core/provenance.py ``resolved_params``), as a ``ros__parameters`` YAML text
-    (``params``, loadable with ``load_params``), with the names of the keys the run was
-    given (``params_given``: the file's and the overrides') and the code that made it
-    (``software``: version, git commit and dirty flag of a checkout);
-    ``joint``/``contact``/``task``/``body``: the axis orders of the arrays; ``scenario``:
-    its name or text; ``extra`` as given.
-    """
-    from .names import CONTACTS, COORDINATES
-    from .params import dump_params
-    from .provenance import resolved_params, software
-
-    meta: dict[str, Any] = {
-        "params": dump_params(resolved_params(params)),
-        "params_given": sorted(params),
-        "software": software(),
-        "joint": list(joint if joint is not None else COORDINATES),
-        "contact": list(contact if contact is not None else CONTACTS),
-        "task": list(task),
-        "body": list(body),
-    }
-    if scenario is not None:
-        meta["scenario"] = scenario
-    meta.update(extra)
-    return meta
 
 
 def params_from_metadata(meta: Mapping[str, Any]) -> dict[str, Any]:
@@ -152,45 +94,23 @@ def params_from_metadata(meta: Mapping[str, Any]) -> dict[str, Any]:
     return out
 
 
-_OPEN_WRITERS: "weakref.WeakSet[BagWriter]" = weakref.WeakSet()
+class WriteGuard(Protocol):
+    """What a writer enters before and leaves after each ``write``/``close`` (a signal deferral:
+    tools/stop_signals.py ``SignalDeferral``); ``leave`` may raise what arrived meanwhile."""
+
+    def enter(self) -> None: ...
+
+    def leave(self) -> None: ...
 
 
-class _Deferral(threading.local):
-    """Per thread: depth of bag calls in progress, and the exception a signal raised meanwhile."""
-    depth = 0
-    pending: BaseException | None = None
+class Unguarded:
+    """The default :class:`WriteGuard`: nothing deferred."""
 
+    def enter(self) -> None:
+        pass
 
-_DEFER = _Deferral()
-
-
-@contextlib.contextmanager
-def _signal_safe() -> Iterator[None]:
-    """A write/close the handlers of :func:`sigterm_as_exit` do not interrupt: the exception
-    they raise is delivered when the outermost such block ends."""
-    _DEFER.depth += 1
-    try:
-        yield
-    finally:
-        _DEFER.depth -= 1
-    if _DEFER.depth == 0 and _DEFER.pending is not None:
-        exc, _DEFER.pending = _DEFER.pending, None
-        raise exc
-
-
-def _raise_or_defer(exc: BaseException) -> None:
-    """Signal-handler body (runs on the main thread): raise now, or after the current bag call."""
-    if _DEFER.depth > 0:
-        _DEFER.pending = _DEFER.pending or exc
-    else:
-        raise exc
-
-
-@atexit.register
-def _close_open_writers() -> None:
-    for w in list(_OPEN_WRITERS):
-        with contextlib.suppress(Exception):
-            w.close()
+    def leave(self) -> None:
+        pass
 
 
 class BagWriter:
@@ -203,7 +123,7 @@ class BagWriter:
 
     def __init__(self, path: str | Path, storage: str = "mcap", metadata: Mapping[str, Any] | None = None,
                  qos_depth: int = 1000, compression: str = "none", chunk_bytes: int = CHUNK_BYTES,
-                 commit_seconds: float = SQLITE3_COMMIT_SECONDS):
+                 commit_seconds: float = SQLITE3_COMMIT_SECONDS, guard: WriteGuard | None = None):
         if storage not in STORAGES:
             raise BagError(f"bag {path}: unknown storage '{storage}' (choose from {sorted(STORAGES)})")
         if compression not in COMPRESSIONS:
@@ -225,6 +145,7 @@ class BagWriter:
         self._conns: dict[str, Any] = {}
         self._lock = threading.Lock()
         self._closed = False
+        self._guard = guard if guard is not None else Unguarded()
 
     @staticmethod
     def _key(k: str) -> str:
@@ -249,7 +170,7 @@ class BagWriter:
             write_chunk_crcs(self._writer.storage)
         if self.storage == "sqlite3" and math.isfinite(self.commit_seconds):
             self._use_sqlite3_commits()
-        _OPEN_WRITERS.add(self)
+        atexit.register(self.close)
         self._save_partial_metadata()
         return self
 
@@ -330,9 +251,9 @@ class BagWriter:
 
     def write_many(self, records: Iterable[tuple[str, str, int, bytes | memoryview]]) -> None:
         """Append (topic, msgtype, bag time ns, CDR) records, e.g. every topic of one step, in one
-        call: one lock, one signal deferral and one chunk flush (or sqlite3 commit) check for all
+        call: one lock, one guard and one chunk flush (or sqlite3 commit) check for all
         of them (rosbags' writer takes one message per call; bench/bench_bag_write.py measures it)."""
-        _DEFER.depth += 1
+        self._guard.enter()
         try:
             with self._lock:
                 if self._writer is None:
@@ -349,18 +270,22 @@ class BagWriter:
                 else:
                     self._flush_chunk()
         finally:
-            _DEFER.depth -= 1
-        if _DEFER.depth == 0 and _DEFER.pending is not None:   # as _signal_safe, without a generator per call
-            exc, _DEFER.pending = _DEFER.pending, None
-            raise exc
+            self._guard.leave()
 
     def close(self) -> None:
         """Finalise: write custom metadata, the storage index and metadata.yaml."""
-        with _signal_safe(), self._lock:
+        self._guard.enter()
+        try:
+            self._close()
+        finally:
+            self._guard.leave()
+
+    def _close(self) -> None:
+        with self._lock:
             if self._writer is None or self._closed:
                 return
             self._closed = True
-            _OPEN_WRITERS.discard(self)
+            atexit.unregister(self.close)
             for k, v in self.metadata.items():
                 self._writer.set_custom_data(k, _encode_meta(v))
             try:
@@ -400,29 +325,6 @@ def write_chunk_crcs(storage) -> None:
             storage.bio.seek(end)
 
     storage.close_chunk = close_chunk_with_crc
-
-
-@contextlib.contextmanager
-def sigterm_as_exit(code: int = 143) -> Iterator[None]:
-    """While active (main thread only), SIGTERM raises SystemExit(code) and SIGINT
-    KeyboardInterrupt so ``with`` blocks close, each after the bag call in progress."""
-    if threading.current_thread() is not threading.main_thread():
-        yield
-        return
-
-    def _term(signum, frame):
-        _raise_or_defer(SystemExit(code))
-
-    def _int(signum, frame):
-        _raise_or_defer(KeyboardInterrupt())
-
-    old = {signal.SIGTERM: signal.signal(signal.SIGTERM, _term),
-           signal.SIGINT: signal.signal(signal.SIGINT, _int)}
-    try:
-        yield
-    finally:
-        for sig, handler in old.items():
-            signal.signal(sig, handler)
 
 
 # ----------------------------------------------------------------------------- reading

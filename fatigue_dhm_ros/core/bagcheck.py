@@ -34,10 +34,12 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
+from fatigue_dhm_ros.core.bag import open_bag
+from fatigue_dhm_ros.messages.types import typestore
+
 from .. import messages
 from ..messages.contract import EXTERNAL_WRENCH_OF, FOOT_WRENCH, VIEWER_TOPICS
 from . import names
-from .bag import open_bag, typestore
 from .namespace import NAMESPACE, contract_name
 from .params import ParameterError, ParamReader, sim_dt
 from .rundata import RunDataError, parse_metadata

@@ -41,8 +41,10 @@ from mcap.stream_reader import StreamReader, breakup_chunk
 from rosbags.rosbag2 import Writer
 from rosbags.rosbag2.metadata import parse_qos
 
+from fatigue_dhm_ros.core.bag import META_PREFIX, PARTIAL_METADATA, STORAGES, BagError, decode_meta, write_chunk_crcs
+from fatigue_dhm_ros.messages.types import typestore
+
 from ..messages import TOPICS as STEP_TOPICS
-from .bag import META_PREFIX, PARTIAL_METADATA, STORAGES, BagError, decode_meta, typestore, write_chunk_crcs
 from .namespace import NAMESPACE, contract_name
 
 MCAP_MAGIC = b"\x89MCAP0\r\n"

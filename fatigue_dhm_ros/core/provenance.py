@@ -1,6 +1,6 @@
 """What made a run: the software (version, git commit) and the full resolved parameter set.
 
-A bag (core/bag.py ``run_metadata``) carries both, so that a bag alone re-runs its
+A bag carries both (:func:`run_metadata`, its custom metadata), so that a bag alone re-runs its
 experiment with a later version of the package, or says which of its parameters that
 version no longer knows:
 
@@ -31,7 +31,8 @@ from typing import Any, Mapping
 import numpy as np
 
 from .config_tree import declarations
-from .params import ParameterError
+from .names import CONTACTS, COORDINATES
+from .params import ParameterError, dump_params
 
 PACKAGE = "fatigue_dhm_ros"
 SOURCE_ROOT = Path(__file__).resolve().parents[2]
@@ -110,3 +111,30 @@ def check_rerun(flat: Mapping[str, Any], made_by: Mapping[str, Any] | None) -> N
     except ParameterError as exc:
         raise ParameterError(f"the run was made by {describe_software(made_by)}; this is "
                              f"{describe_software(software())}, which cannot re-run it: {exc}") from None
+
+
+def run_metadata(params: Mapping[str, Any], *, task=(), body=(), joint=None, contact=None,
+                 scenario: Any = None, **extra: Any) -> dict[str, Any]:
+    """The custom metadata every run's bag carries (contract: a bag alone re-runs a result).
+
+    ``params``: the flat parameters of the run; stored, every default resolved
+    (:func:`resolved_params`), as a ``ros__parameters`` YAML text
+    (``params``, loadable with ``load_params``), with the names of the keys the run was
+    given (``params_given``: the file's and the overrides') and the code that made it
+    (``software``: version, git commit and dirty flag of a checkout);
+    ``joint``/``contact``/``task``/``body``: the axis orders of the arrays; ``scenario``:
+    its name or text; ``extra`` as given.
+    """
+    meta: dict[str, Any] = {
+        "params": dump_params(resolved_params(params)),
+        "params_given": sorted(params),
+        "software": software(),
+        "joint": list(joint if joint is not None else COORDINATES),
+        "contact": list(contact if contact is not None else CONTACTS),
+        "task": list(task),
+        "body": list(body),
+    }
+    if scenario is not None:
+        meta["scenario"] = scenario
+    meta.update(extra)
+    return meta

@@ -86,7 +86,7 @@ def parse_metadata(meta: Mapping[str, Any] | None) -> dict[str, Any]:
     """This project's custom metadata (``BagReader.metadata``: prefix removed, JSON decoded)
     -> {"params": flat dict, "joint", "contact", "task", "body": tuples or None}.
 
-    ``params`` is the ``ros__parameters`` YAML text that ``bag.run_metadata`` writes (a
+    ``params`` is the ``ros__parameters`` YAML text that ``provenance.run_metadata`` writes (a
     map is accepted too and flattened). A bag without it analyses with empty params.
     """
     import yaml

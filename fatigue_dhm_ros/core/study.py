@@ -409,7 +409,9 @@ def simulate_run(spec: Mapping[str, Any], bag: str | Path | None = None) -> tupl
     """Simulate one run in-process; (result, decimated signals). Never raises for a failing
     simulation: status 'diverged' or 'failed' with the error. ``bag``: record the run's
     rosbag2 bag there (a directory that must not exist)."""
-    from .bag import BagWriter, run_metadata
+    from fatigue_dhm_ros.core.bag import BagWriter
+    from fatigue_dhm_ros.core.provenance import run_metadata
+
     from .loop import Loop
     from .physics import SimulationDivergedError
     from .provenance import software

@@ -128,7 +128,7 @@ def cdr_length(msgtype: str, raw: bytes | memoryview) -> int:
     """
     from rosbags.serde import SerdeError
 
-    from ..core.bag import typestore
+    from fatigue_dhm_ros.messages.types import typestore
 
     ts = typestore()
     raw = bytes(raw)

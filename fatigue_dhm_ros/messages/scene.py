@@ -16,7 +16,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..core.bag import typestore
+from fatigue_dhm_ros.messages.types import typestore
+
 from ..core.names import SIDES
 from ..core.scene import SceneFrame
 from .contract import (
@@ -315,7 +316,7 @@ class SceneWriter:
 
     def register(self, writer) -> None:
         """Offer the once-published topics transient local in ``writer`` (a BagWriter)."""
-        from ..core.bag import latched_qos
+        from fatigue_dhm_ros.messages.types import latched_qos
 
         for topic, msgtype in self.latched_topics.items():
             writer.add_topic(topic, msgtype, latched_qos())

@@ -312,7 +312,7 @@ def _deserialize(topic: str, raw: bytes):
     """The reference path: rosbags' typestore deserializer (MessageError for any bytes it rejects)."""
     from rosbags.serde import SerdeError
 
-    from ..core.bag import typestore
+    from fatigue_dhm_ros.messages.types import typestore
 
     msgtype = SPECS[topic].msgtype
     try:

@@ -39,8 +39,10 @@ from functools import partial
 
 from std_msgs.msg import String
 
+from fatigue_dhm_ros.core.bag import BagWriter
+from fatigue_dhm_ros.core.provenance import run_metadata
+
 from .. import messages
-from ..core.bag import BagWriter, run_metadata
 from ..core.scenario import Scenario
 from ..messages.contract import NAMESPACE, relative_name
 from ..messages.scene import SceneWriter, StepAssembler, viewer_stamp_ns

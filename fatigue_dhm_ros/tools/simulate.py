@@ -73,11 +73,14 @@ class Progress:
 def simulate(config: str, duration: float | None, bag: str, storage: str = "mcap",
              progress: bool = False, compression: str = "none") -> int:
     """Run and record; returns the number of steps written."""
+    from fatigue_dhm_ros.core.bag import BagWriter
+    from fatigue_dhm_ros.core.provenance import run_metadata
+
     from .. import messages
-    from ..core.bag import BagWriter, run_metadata, sigterm_as_exit
     from ..core.loop import Loop
     from ..core.scenario import Scenario
     from ..messages.scene import SceneWriter
+    from .stop_signals import sigterm_as_exit
 
     overrides = {} if duration is None else {"sim.duration": float(duration)}
     scenario = Scenario.from_file(config, overrides)
@@ -87,7 +90,7 @@ def simulate(config: str, duration: float | None, bag: str, storage: str = "mcap
     viewer = SceneWriter(scenario, loop.task_names, loop.external_bodies)
     bar = Progress(scenario.steps, scenario.dt, progress)
     done = 0
-    with sigterm_as_exit(), BagWriter(bag, storage, meta, compression=compression) as writer:
+    with sigterm_as_exit() as guard, BagWriter(bag, storage, meta, compression=compression, guard=guard) as writer:
         viewer.register(writer)
         for record in viewer.initial():
             writer.write(*record)

@@ -16,12 +16,17 @@ C++ loop polls ``PyErr_CheckSignals`` and re-raises "interrupted"), so the conte
 the signal: ``stop.stopped(exc)`` gives the :class:`Stopped` of a caught interrupt. A second
 signal during the cleanup ends the process at once (the same exit code). ``stop.armed = False``
 ends the raising (the cleanup has begun): a first signal after it is only recorded.
+
+:func:`sigterm_as_exit` is the recording commands' (``simulate``): SIGTERM raises
+SystemExit(143) and SIGINT KeyboardInterrupt, each deferred until the bag call in progress
+returns (the :class:`SignalDeferral` it yields is the writer's ``guard``, core/bag.py).
 """
 
 from __future__ import annotations
 
 import os
 import signal
+import threading
 from contextlib import contextmanager
 
 SIGNALS = (signal.SIGINT, signal.SIGTERM, signal.SIGHUP)
@@ -70,3 +75,52 @@ def stop_on_signals():
     finally:
         for s, h in old.items():
             signal.signal(s, h)
+
+
+class SignalDeferral(threading.local):
+    """A bag writer's guard (core/bag.py ``WriteGuard``): per thread, the depth of the bag calls
+    in progress and the exception a signal raised meanwhile, delivered when the outermost ends."""
+
+    depth = 0
+    pending: BaseException | None = None
+
+    def enter(self) -> None:
+        self.depth += 1
+
+    def leave(self) -> None:
+        self.depth -= 1
+        if self.depth == 0 and self.pending is not None:
+            exc, self.pending = self.pending, None
+            raise exc
+
+    def raise_or_defer(self, exc: BaseException) -> None:
+        """Signal-handler body (the main thread): raise now, or after the current bag call."""
+        if self.depth > 0:
+            self.pending = self.pending or exc
+        else:
+            raise exc
+
+
+@contextmanager
+def sigterm_as_exit(code: int = 143):
+    """While active (main thread only), SIGTERM raises SystemExit(code) and SIGINT
+    KeyboardInterrupt, so ``with`` blocks close, each after the bag call in progress. Yields the
+    :class:`SignalDeferral` to pass as the writers' ``guard``."""
+    guard = SignalDeferral()
+    if threading.current_thread() is not threading.main_thread():
+        yield guard
+        return
+
+    def _term(signum, frame):
+        guard.raise_or_defer(SystemExit(code))
+
+    def _int(signum, frame):
+        guard.raise_or_defer(KeyboardInterrupt())
+
+    old = {signal.SIGTERM: signal.signal(signal.SIGTERM, _term),
+           signal.SIGINT: signal.signal(signal.SIGINT, _int)}
+    try:
+        yield guard
+    finally:
+        for sig, handler in old.items():
+            signal.signal(sig, handler)
