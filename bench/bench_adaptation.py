@@ -2,7 +2,7 @@
 
     .venv/bin/python bench/bench_adaptation.py [--config CONFIG] [--steps N] [--block B]
 
-A/B in one process: two in-process loops (core/loop.py) of the same scenario, one with
+A/B in one process: two in-process loops (core/runtime/loop.py) of the same scenario, one with
 ``controller.adaptation.model: none`` and one with ``static_effort``, stepped in alternating
 blocks of B steps (so that the load of a shared machine hits both alike) after a warm-up of
 one block each. Printed: CPU time (``time.process_time``) per step of each, the difference
@@ -13,8 +13,8 @@ the largest null-space basis), 3000 steps each.
 import argparse
 import time
 
-from fatigue_dhm_ros.core.loop import Loop
-from fatigue_dhm_ros.core.scenario import Scenario
+from fatigue_dhm_ros.core.runtime.loop import Loop
+from fatigue_dhm_ros.core.runtime.scenario import Scenario
 
 
 def timed(advance, spent):

@@ -31,9 +31,9 @@ from fatigue_dhm_ros.threads import single_threaded_blas  # noqa: E402
 single_threaded_blas()
 
 from fatigue_dhm_ros import messages  # noqa: E402
-from fatigue_dhm_ros.core import bag as bagmod  # noqa: E402
-from fatigue_dhm_ros.core import names  # noqa: E402
-from fatigue_dhm_ros.core.rundata import TOPIC_FIELDS, load_run  # noqa: E402
+from fatigue_dhm_ros.core.bagio import bag as bagmod  # noqa: E402
+from fatigue_dhm_ros.core.bagio.rundata import TOPIC_FIELDS, load_run  # noqa: E402
+from fatigue_dhm_ros.core.model import names  # noqa: E402
 from fatigue_dhm_ros.messages.types import typestore  # noqa: E402
 
 

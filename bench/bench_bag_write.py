@@ -22,7 +22,7 @@ import tempfile
 import time
 from pathlib import Path
 
-from fatigue_dhm_ros.core.bag import COMPRESSIONS, SQLITE3_COMMIT_SECONDS, BagWriter, open_bag
+from fatigue_dhm_ros.core.bagio.bag import COMPRESSIONS, SQLITE3_COMMIT_SECONDS, BagWriter, open_bag
 
 ROOT = Path(__file__).resolve().parents[1]
 

@@ -47,8 +47,8 @@ single_threaded_blas()   # the loop mode runs here: as the nodes and the fatigue
 
 
 def run_loop(duration):
-    from fatigue_dhm_ros.core.loop import Loop
-    from fatigue_dhm_ros.core.scenario import Scenario
+    from fatigue_dhm_ros.core.runtime.loop import Loop
+    from fatigue_dhm_ros.core.runtime.scenario import Scenario
 
     loop = Loop(Scenario.from_file(CONFIG, {"sim.duration": duration}))
     t0, c0 = time.perf_counter(), time.process_time()

@@ -37,8 +37,8 @@ single_threaded_blas()   # as the nodes and the fatigue-dhm tools run (fatigue_d
 
 import numpy as np  # noqa: E402
 
-from fatigue_dhm_ros.core.loop import Loop  # noqa: E402
-from fatigue_dhm_ros.core.scenario import Scenario  # noqa: E402
+from fatigue_dhm_ros.core.runtime.loop import Loop  # noqa: E402
+from fatigue_dhm_ros.core.runtime.scenario import Scenario  # noqa: E402
 
 ROOT = os.path.join(os.path.dirname(__file__), "..")
 

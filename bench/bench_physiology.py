@@ -9,7 +9,7 @@ import time
 
 import numpy as np
 
-from fatigue_dhm_ros.core import fatigue, strength
+from fatigue_dhm_ros.core.model import fatigue, strength
 
 
 def per_call_us(fn, n, repeats=5):

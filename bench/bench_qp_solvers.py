@@ -21,10 +21,10 @@ single_threaded_blas()   # as the nodes and the fatigue-dhm tools run (fatigue_d
 
 import numpy as np  # noqa: E402
 
-from fatigue_dhm_ros.core.controller import LQPController  # noqa: E402
-from fatigue_dhm_ros.core.controller.solvers import OsqpSolver  # noqa: E402
-from fatigue_dhm_ros.core.human import build_human  # noqa: E402
-from fatigue_dhm_ros.core.physics import Physics  # noqa: E402
+from fatigue_dhm_ros.core.control import LQPController  # noqa: E402
+from fatigue_dhm_ros.core.control.solvers import OsqpSolver  # noqa: E402
+from fatigue_dhm_ros.core.model.human import build_human  # noqa: E402
+from fatigue_dhm_ros.core.simulation.physics import Physics  # noqa: E402
 
 PUSH = {"perturbations.names": ["push"], "perturbations.push.frame": "grip_r",
         "perturbations.push.force": [0.0, -15.0, 0.0], "perturbations.push.start": 0.2,

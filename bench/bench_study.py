@@ -46,7 +46,7 @@ STUDY = """/**:
 def one_mode(workers: int, runs: int, duration: float, tmp: Path) -> dict:
     import ray
 
-    from fatigue_dhm_ros.core.study import load_study
+    from fatigue_dhm_ros.study.runner import load_study
     from fatigue_dhm_ros.tools.study import run_study, start_ray
 
     t0 = time.perf_counter()

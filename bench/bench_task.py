@@ -26,8 +26,8 @@ SCENARIOS = {"reaching task": ROOT / "config" / "fuller_reaching.yaml", "referen
 
 
 def main():
-    from fatigue_dhm_ros.core.loop import Loop
-    from fatigue_dhm_ros.core.scenario import Scenario
+    from fatigue_dhm_ros.core.runtime.loop import Loop
+    from fatigue_dhm_ros.core.runtime.scenario import Scenario
 
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--steps", type=int, default=300)

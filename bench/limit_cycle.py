@@ -13,7 +13,7 @@ while the internal-rotation bound binds: its deficit τ_des − τ_cmd and the c
 constrained solution makes to the other torques (|τ_cmd − τ_des| of arm_add_r,
 sc_elevation_r, lumbar_bending), mean and max.
 
-In-process loop (core/loop.py), no bag; about 15 s CPU per variant.
+In-process loop (core/runtime/loop.py), no bag; about 15 s CPU per variant.
 """
 import argparse
 import json
@@ -21,9 +21,9 @@ import sys
 
 import numpy as np
 
-from fatigue_dhm_ros.core import names
-from fatigue_dhm_ros.core.loop import Loop
-from fatigue_dhm_ros.core.scenario import Scenario
+from fatigue_dhm_ros.core.model import names
+from fatigue_dhm_ros.core.runtime.loop import Loop
+from fatigue_dhm_ros.core.runtime.scenario import Scenario
 
 FAST = {"fatigue.groups.shoulder.F": 0.1820, "fatigue.groups.shoulder.R": 0.0168}   # shoulder row × 10
 VARIANTS = {
@@ -39,9 +39,9 @@ VARIANTS = {
     "torque_w_0.1": {"controller.tasks.torque.weight": 0.1},
     "joint_damping_0.1": {"physics.joint_damping": 0.1},
     "ir_half": {"strength.scale_of.arm_rot_r": 0.5},             # deep below the demand
-    "yield_1s": {"controller.tasks.posture.yield_time": 1.0},    # the fix (core/controller/posture_yield.py)
+    "yield_1s": {"controller.tasks.posture.yield_time": 1.0},    # the fix (core/control/posture_yield.py)
     "yield_1s_both": {"controller.tasks.posture.yield_time": 1.0, "strength.scale_of.arm_add_r": 0.6},
-    # posture adaptation (core/controller/posture_adaptation.py), its time constant scaled with the rates (60 s / 10)
+    # posture adaptation (core/control/posture_adaptation.py), its time constant scaled with the rates (60 s / 10)
     "adaptive": {"controller.adaptation.model": "static_effort", "controller.adaptation.time_constant": 6.0},
     "adaptive_both": {"controller.adaptation.model": "static_effort", "controller.adaptation.time_constant": 6.0,
                       "strength.scale_of.arm_add_r": 0.6},

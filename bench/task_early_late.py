@@ -15,11 +15,11 @@ import numpy as np
 import pinocchio as pin
 
 from fatigue_dhm_ros import messages
-from fatigue_dhm_ros.core import names
-from fatigue_dhm_ros.core.analysis import human_from_params, pinocchio_configuration
-from fatigue_dhm_ros.core.bag import open_bag, params_from_metadata
-from fatigue_dhm_ros.core.controller import ControllerConfig
-from fatigue_dhm_ros.core.task_analysis import task_spec_from_params
+from fatigue_dhm_ros.core.analysis.indicators import human_from_params, pinocchio_configuration
+from fatigue_dhm_ros.core.analysis.task_analysis import task_spec_from_params
+from fatigue_dhm_ros.core.bagio.bag import open_bag, params_from_metadata
+from fatigue_dhm_ros.core.control import ControllerConfig
+from fatigue_dhm_ros.core.model import names
 
 TOPICS = {messages.JOINT_STATES: "js", messages.BASE_STATE: "base", messages.TORQUE_COMMAND: "tau",
           messages.DESIRED_TORQUE: "tau_des", messages.FATIGUE_STATE: "fs", messages.TASK_ERRORS: "err",

@@ -4,11 +4,11 @@
 # 100 % of arm length and the proximal one at 30 %; the index fingertip points alternately at
 # them while the elbow stays at shoulder height; the left arm hangs at rest; one movement per
 # second (a 2 s out-and-back cycle); until the protocol's stop rule, Borg CR-10 = 8 (the
-# model's Borg proxy, core/exertion.py; task.stop below), or 20 min. Closed-loop 3CC on every
+# model's Borg proxy, core/model/exertion.py; task.stop below), or 20 min. Closed-loop 3CC on every
 # coordinate (fatigue.coordinates: all), with the upper limbs' directions joined into
-# muscle-group units (fatigue.unit_map: upper_limb, core/fatigue_units.py: one deltoid unit
+# muscle-group units (fatigue.unit_map: upper_limb, core/model/fatigue_units.py: one deltoid unit
 # for flexion and abduction, the upper trapezius on its own row, ...).
-# Targets are relative to the operator's own landmarks (core/landmarks.py): one file fits
+# Targets are relative to the operator's own landmarks (core/model/landmarks.py): one file fits
 # every operator and preset.
 /**:
   ros__parameters:
@@ -45,7 +45,7 @@
           kp: 100.0
         elbow_r:               # "the elbow stays at shoulder height": its height only
           frame: forearm_r     # the elbow joint centre
-          axes: [z]            # a partial task (core/controller/axis_task.py): the horizontal
+          axes: [z]            # a partial task (core/control/axis_task.py): the horizontal
                                # position of the elbow is left to the pointing
           weight: 10.0         # without fatigue: elbow height within 5 mm, fingertip within 6 mm (test)
           kp: 100.0
@@ -77,7 +77,7 @@
           origin: shoulder_r
       stop:
         criterion: exertion    # Fuller et al. 2009 / Côté lab: the subject rates Borg CR-10 = 8
-        threshold: 8.0         # Borg CR-10 of the model's proxy (core/exertion.py)
+        threshold: 8.0         # Borg CR-10 of the model's proxy (core/model/exertion.py)
         # criterion target_miss instead: the fingertip off its target or the elbow below
         # shoulder height by more than `tolerance` in `cycles` consecutive cycles
         tolerance: 0.03        # m

@@ -1,7 +1,7 @@
 # Movement plus force exertion: reach to a part on a bench at elbow height 40 cm in front of
 # the elbow, push it 5 cm forward with 40 N for 3 s, return to the rest posture (arm hanging)
 # and rest; every 10 s for 20 min. Right hand (grip point), closed-loop 3CC on every
-# coordinate. Targets relative to the operator's landmarks (core/landmarks.py).
+# coordinate. Targets relative to the operator's landmarks (core/model/landmarks.py).
 /**:
   ros__parameters:
     human:

@@ -3,7 +3,7 @@
 # rotation capacity follows the 3CC response to a sustained 70 % MVC exertion (the
 # reference paper's first experiment, "the shoulder obeys the evolution of Fig. 2").
 # Whether a shoulder bound binds is decided by two things set here: the operator (his
-# Gamma_max, core/strength_sources.py) and the imposed curve, whose capacity falls towards
+# Gamma_max, core/model/strength_sources.py) and the imposed curve, whose capacity falls towards
 # R/(F+R) = 8.45 % of Gamma_max (shoulder row, Frey-Law 2012). A bound binds once that
 # floor times Gamma_max is below the push's demand: for this man the internal-rotation
 # bound can, the adduction bound cannot (docs/guide/scenarios.md, CHANGELOG.md 2026-12-18;

@@ -2,7 +2,7 @@
 # in place against a 15 N push to the right while the right shoulder's abduction/adduction
 # and rotation capacity follows the imposed 3CC response to a sustained 70 % MVC exertion)
 # with fatigue-aware posture adaptation (controller.adaptation.model: static_effort,
-# core/controller/posture_adaptation.py, docs/guide/posture-adaptation.md): the posture reference
+# core/control/posture_adaptation.py, docs/guide/posture-adaptation.md): the posture reference
 # drifts, in the null space of the hand and CoM tasks, down the fatigue-weighted static
 # effort, so another joint takes over from the fatigued shoulder before its bound binds
 # and the constrained controller no longer pulls back to the unfatigued posture (the

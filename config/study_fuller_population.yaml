@@ -7,13 +7,13 @@
 # sampled from ANSUR II, 20 men and 20 women (sex: both alternates the sexes: men at even
 # operator indices). Each run ends at the protocol's stop rule: Borg CR-10 exertion = 8, as
 # in the Fuller et al. 2009 and Côté-lab protocols (the base's task.stop.criterion: exertion,
-# the model's Borg proxy of the right upper limb's muscle-group units, core/exertion.py), or
+# the model's Borg proxy of the right upper limb's muscle-group units, core/model/exertion.py), or
 # at the protocol's 20 min cap (duration below): such a run is right-censored. The summary
 # gives each operator's time to stop and its distribution by sex, the percent capable over
 # time (fatigue-dhm capable DIR), the share showing each Fuller compensation, and the cycle
 # envelopes of early against late cycles; operators.csv has one row per operator.
 #
-# Between-subject spread (core/population.py, core/between_subject.py), on for every sampled
+# Between-subject spread (core/model/population.py, core/model/between_subject.py), on for every sampled
 # operator: one log-normal Γ_max factor per coordinate (Harbo et al. 2012 residual CVs per
 # sex where a regression exists, strength_cv 18.9 % elsewhere, Stebbings et al. 2014) and one
 # endurance factor per 3CC group (F and R divided by it; knee and elbow per sex from Maughan
@@ -21,7 +21,7 @@
 # assumptions are included: the units of fatigue.unit_map: upper_limb take their F and R
 # from the fatigue.groups rows the population scales, so the upper trapezius units
 # (upper_trapezius_r/_l) run on fatigue.groups.trapezius, the assumed row (Hummel et al. 2005
-# endurance at 30 % MVC; core/fatigue.py), whose F and R are divided by the operator's pooled
+# endurance at 30 % MVC; core/model/fatigue.py), whose F and R are divided by the operator's pooled
 # endurance factor (33.3 % CV: no published between-subject spread of trapezius endurance)
 # like every other row (checked: test/test_study_fuller_population.py).
 #
@@ -51,7 +51,7 @@
         sex: both
         seed: 0
         group_cvs: true            # per-group CVs where a source gives them (the default, explicit)
-        # strength_cv / endurance_cv: the defaults of core/population.py (0.189, 0.333)
+        # strength_cv / endurance_cv: the defaults of core/model/population.py (0.189, 0.333)
       output:
         bags: false
         decimation: 10             # signals every 10 steps (0.1 s: 20 samples per 2 s cycle)

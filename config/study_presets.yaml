@@ -1,4 +1,4 @@
-# The six ANSUR II presets (male/female P5, P50, P95; core/anthropometry.py) on the reference
+# The six ANSUR II presets (male/female P5, P50, P95; core/model/anthropometry.py) on the reference
 # experiment (config/reference.yaml, 300 s: 15 N push, imposed 70 % MVC shoulder fatigue),
 # average strength and fatigability. Format: docs/reference/study-format.md.
 #   fatigue-dhm study config/study_presets.yaml --out out/study_presets --workers 2

@@ -23,7 +23,7 @@ from launch.events import Shutdown
 from launch.substitutions import LaunchConfiguration
 from launch_ros.actions import Node
 
-from fatigue_dhm_ros.core.namespace import PER_GRAPH_GLOBALS, graph_name
+from fatigue_dhm_ros.core.config.namespace import PER_GRAPH_GLOBALS, graph_name
 from fatigue_dhm_ros.launch_defaults import launch_paths
 from fatigue_dhm_ros.node_list import LAUNCHED, PHYSICS, RECORDER
 

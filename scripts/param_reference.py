@@ -1,5 +1,5 @@
 #!/usr/bin/env python3
-"""Write docs/reference/parameters-generated.md from the configuration tree (core/config_tree.py).
+"""Write docs/reference/parameters-generated.md from the configuration tree (core/runtime/config_tree.py).
 
     python scripts/param_reference.py            # rewrite the page
     python scripts/param_reference.py --check    # exit 1 when the committed page is not current
@@ -14,8 +14,8 @@ import argparse
 import sys
 from pathlib import Path
 
-from fatigue_dhm_ros.core.param_reference import reference_page
-from fatigue_dhm_ros.core.params import load_params
+from fatigue_dhm_ros.core.config.params import load_params
+from fatigue_dhm_ros.core.runtime.param_reference import reference_page
 
 ROOT = Path(__file__).resolve().parents[1]
 PAGE = ROOT / "docs" / "reference" / "parameters-generated.md"

@@ -22,9 +22,9 @@ import sys
 
 import numpy as np
 
-from fatigue_dhm_ros.core import analysis as an
-from fatigue_dhm_ros.core import fatigue
-from fatigue_dhm_ros.core.rundata import load_run
+from fatigue_dhm_ros.core.analysis import indicators as an
+from fatigue_dhm_ros.core.bagio.rundata import load_run
+from fatigue_dhm_ros.core.model import fatigue
 
 T_REF = 2.0
 WINDOW = 30.0

@@ -28,12 +28,12 @@ import numpy as np
 import pinocchio as pin
 
 from fatigue_dhm_ros import messages
-from fatigue_dhm_ros.core import names
-from fatigue_dhm_ros.core.analysis import human_from_params, pinocchio_configuration
-from fatigue_dhm_ros.core.bag import open_bag, params_from_metadata
-from fatigue_dhm_ros.core.fatigue import DEFAULT_GROUPS
-from fatigue_dhm_ros.core.params import dump_params, load_params
-from fatigue_dhm_ros.core.task_analysis import segment_cycles
+from fatigue_dhm_ros.core.analysis.indicators import human_from_params, pinocchio_configuration
+from fatigue_dhm_ros.core.analysis.task_analysis import segment_cycles
+from fatigue_dhm_ros.core.bagio.bag import open_bag, params_from_metadata
+from fatigue_dhm_ros.core.config.params import dump_params, load_params
+from fatigue_dhm_ros.core.model import names
+from fatigue_dhm_ros.core.model.fatigue import DEFAULT_GROUPS
 
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402 - after the back end is chosen
@@ -344,7 +344,7 @@ def write_page(res: dict, figs: list[str], runs_dir: Path) -> None:
     lines += ["", f"Bags: `{runs_dir.relative_to(ROOT) if runs_dir.is_relative_to(ROOT) else runs_dir}` "
               "(`fatigue-dhm simulate`, in process). The bound-only behaviour of the reference paper "
               "(`controller.adaptation.model: none`) is the baseline of every comparison; the adapted runs use "
-              "`static_effort` (core/controller/posture_adaptation.py, "
+              "`static_effort` (core/control/posture_adaptation.py, "
               "[posture adaptation](guide/posture-adaptation.md)). "
               "`fuller_none` and `fuller_adaptive` are the same file and differ only in "
               "`controller.adaptation.model`: both use the muscle-group units (`fatigue.unit_map: upper_limb`, "
@@ -432,8 +432,8 @@ def sensitivity_section(res: dict) -> list[str]:
     runs = [low, "fuller_adaptive", high]
     rows = sign_rows(res, runs)
     out = ["## (c) Sensitivity to the girdle row", "",
-           "The upper trapezius row (`fatigue.groups.trapezius`) has no published 3CC fit (core/fatigue.py states "
-           "its assumption); its F and R are scaled together by "
+           "The upper trapezius row (`fatigue.groups.trapezius`) has no published 3CC fit "
+           "(core/model/fatigue.py states its assumption); its F and R are scaled together by "
            + ", ".join(f"×{k}" for k in GIRDLE_FACTORS) + " on the adapted Fuller run. Late − early per measure "
            "(✓: the expected sign):", "",
            "| measure | expected | " + " | ".join(f"`{n}`" for n in runs) + " |", "|---|---|" + "---|" * len(runs)]

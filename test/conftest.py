@@ -11,7 +11,7 @@ from types import SimpleNamespace
 import pytest
 
 from fatigue_dhm_ros.cli import main as cli_main
-from fatigue_dhm_ros.core.bagcheck import check_bag
+from fatigue_dhm_ros.core.bagio.check import check_bag
 
 LOCK_DIR = Path(tempfile.gettempdir()) / "fatigue_dhm_ros_domains"
 _LIBRARY_ENV = {k: os.environ.get(k) for k in ("LD_LIBRARY_PATH", "PATH")}
@@ -71,7 +71,7 @@ def ros_domain_id(monkeypatch):
 
 
 def check_contract(bag, strict: bool = True, namespace: str | None = None) -> str:
-    """``fatigue-dhm bag check BAG [--strict] [--namespace NS]`` (core/bagcheck.py, the contract of
+    """``fatigue-dhm bag check BAG [--strict] [--namespace NS]`` (core/bagio/check.py, the contract of
     docs/reference/contract.md) in this process: fails the test listing every violation, else
     returns the report ("contract holds: N topics, S steps")."""
     result = check_bag(bag, strict=strict, namespace=namespace)
@@ -97,7 +97,7 @@ def launch_overridden(tmp_path, config, overrides: dict):
     into a params file in ``tmp_path``; returns the bag directory (the launch must succeed)."""
     import argparse
 
-    from fatigue_dhm_ros.core.params import dump_params, load_params
+    from fatigue_dhm_ros.core.config.params import dump_params, load_params
     from fatigue_dhm_ros.tools import launcher
 
     cfg = tmp_path / "overridden.yaml"

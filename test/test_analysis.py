@@ -6,9 +6,10 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from fatigue_dhm_ros.core import analysis, names
-from fatigue_dhm_ros.core.rundata import RunData
-from fatigue_dhm_ros.core.stepdata import StepData
+from fatigue_dhm_ros.core.analysis import indicators as analysis
+from fatigue_dhm_ros.core.bagio.rundata import RunData
+from fatigue_dhm_ros.core.model import names
+from fatigue_dhm_ros.core.runtime.stepdata import StepData
 
 NJ = len(names.COORDINATES)
 COL = {c: i for i, c in enumerate(names.COORDINATES)}
@@ -213,7 +214,7 @@ def test_envelope_of_known_path():
 
 @pytest.fixture(scope="module")
 def human():
-    from fatigue_dhm_ros.core.human import build_human
+    from fatigue_dhm_ros.core.model.human import build_human
     return build_human(1.75, 75.0, "male")
 
 
@@ -380,7 +381,7 @@ def test_fatigue_dhm_command_exit_code(tmp_path):
 def test_analyze_a_simulated_run(tmp_path):
     """End to end on a real (short) recording of the reference scenario: metadata as simulate
     writes it, every plot, and the .mot readable back."""
-    from fatigue_dhm_ros.core.opensim_mot import read_mot
+    from fatigue_dhm_ros.core.bagio.opensim_mot import read_mot
     from fatigue_dhm_ros.tools.analyze import analyze
     from fatigue_dhm_ros.tools.simulate import simulate
     root = Path(__file__).resolve().parents[1]

@@ -1,13 +1,13 @@
-"""The partial frame task (core/controller/axis_task.py): its error and Jacobian against
+"""The partial frame task (core/control/axis_task.py): its error and Jacobian against
 finite differences of the model's forward kinematics, its rows against the selected rows of
 the full position task, and the Fuller elbow-height task in the loop."""
 import numpy as np
 import pinocchio as pin
 import pytest
 
-from fatigue_dhm_ros.core.controller import FrameAxesTask, FramePositionTask, KinematicState, LQPController
-from fatigue_dhm_ros.core.controller.axis_task import axis_indices
-from fatigue_dhm_ros.core.human import build_human
+from fatigue_dhm_ros.core.control import FrameAxesTask, FramePositionTask, KinematicState, LQPController
+from fatigue_dhm_ros.core.control.axis_task import axis_indices
+from fatigue_dhm_ros.core.model.human import build_human
 
 
 @pytest.fixture(scope="module")

@@ -1,4 +1,4 @@
-"""core/bag.py: writing contract bags (mcap, sqlite3), metadata, finalising on stops, clear read errors."""
+"""core/bagio/bag.py: writing contract bags (mcap, sqlite3), metadata, finalising on stops, clear read errors."""
 import os
 import signal
 import subprocess
@@ -11,9 +11,9 @@ from conftest import check_contract
 from test_messages import make_step
 
 from fatigue_dhm_ros import messages
-from fatigue_dhm_ros.core import bag
-from fatigue_dhm_ros.core.params import load_params
-from fatigue_dhm_ros.core.provenance import run_metadata
+from fatigue_dhm_ros.core.bagio import bag
+from fatigue_dhm_ros.core.config.params import load_params
+from fatigue_dhm_ros.core.runtime.provenance import run_metadata
 from fatigue_dhm_ros.tools.stop_signals import sigterm_as_exit
 
 CONTRACT = {t: s.msgtype for t, s in messages.TOPICS.items()}
@@ -97,7 +97,7 @@ def test_exception_in_block_still_finalises(tmp_path):
 SIGTERM_SCRIPT = """
 import sys, itertools
 from fatigue_dhm_ros import messages
-from fatigue_dhm_ros.core import bag
+from fatigue_dhm_ros.core.bagio import bag
 from fatigue_dhm_ros.tools.stop_signals import sigterm_as_exit
 sys.path.insert(0, {testdir!r})
 from test_messages import make_step
@@ -126,7 +126,7 @@ def test_sigterm_leaves_readable_bag(tmp_path, storage):
 
 def test_atexit_closes_forgotten_writer(tmp_path):
     path = tmp_path / "run"
-    script = (f"from fatigue_dhm_ros.core import bag\n"
+    script = (f"from fatigue_dhm_ros.core.bagio import bag\n"
               f"w = bag.BagWriter({str(path)!r}).open()\n"
               f"w.write('/x', 'std_msgs/msg/Float64MultiArray', 5, bytes(16))\n")
     subprocess.run([sys.executable, "-c", script], check=True)

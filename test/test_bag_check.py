@@ -1,4 +1,4 @@
-"""``fatigue-dhm bag check`` (core/bagcheck.py): a bag written by simulate passes, every kind of
+"""``fatigue-dhm bag check`` (core/bagio/check.py): a bag written by simulate passes, every kind of
 broken bag fails naming what is wrong, an unreadable one exits 2.
 
 The broken bags are copies of a good one written message by message with rosbags' own writer
@@ -22,9 +22,9 @@ from rosbags.rosbag2 import StoragePlugin, Writer
 from rosbags.typesys import Stores, get_typestore
 
 from fatigue_dhm_ros import messages
-from fatigue_dhm_ros.core import names
-from fatigue_dhm_ros.core.bag import BagError
-from fatigue_dhm_ros.core.bagcheck import check_bag
+from fatigue_dhm_ros.core.bagio.bag import BagError
+from fatigue_dhm_ros.core.bagio.check import check_bag
+from fatigue_dhm_ros.core.model import names
 from fatigue_dhm_ros.tools.simulate import simulate
 
 ROOT = Path(__file__).resolve().parents[1]

@@ -13,9 +13,9 @@ from test_bag import write_bag
 from test_launcher import CONFIG, DEADLINE, Watcher
 
 from fatigue_dhm_ros import messages
-from fatigue_dhm_ros.core import bag as bagio
-from fatigue_dhm_ros.core.bagrecover import recover_bag
-from fatigue_dhm_ros.core.provenance import run_metadata
+from fatigue_dhm_ros.core.bagio import bag as bagio
+from fatigue_dhm_ros.core.bagio.recover import recover_bag
+from fatigue_dhm_ros.core.runtime.provenance import run_metadata
 from fatigue_dhm_ros.messages.types import loop_qos
 from fatigue_dhm_ros.tools import launcher
 
@@ -145,8 +145,8 @@ def test_recover_reports_the_steps_of_the_per_step_topics(tmp_path):
 def test_complete_steps_of_a_namespaced_run_without_its_metadata():
     """A graph under /subject1 whose custom metadata is lost: the steps are still those of its
     contract topics (the namespace read off the topic names), not 0."""
-    from fatigue_dhm_ros.core.bagrecover import Recovery
-    from fatigue_dhm_ros.core.namespace import graph_name
+    from fatigue_dhm_ros.core.bagio.recover import Recovery
+    from fatigue_dhm_ros.core.config.namespace import graph_name
 
     counts = {graph_name(t, "subject1"): 60 for t in messages.TOPICS}
     counts.update({graph_name(messages.JOINT_STATES, "subject1"): 59, "/robot_description": 1, "/tf": 6})
@@ -177,8 +177,8 @@ import os, sys, types
 sys.path.insert(0, {test_dir!r})
 from test_messages import make_step
 from fatigue_dhm_ros import messages
-from fatigue_dhm_ros.core import bag
-from fatigue_dhm_ros.core.provenance import run_metadata
+from fatigue_dhm_ros.core.bagio import bag
+from fatigue_dhm_ros.core.runtime.provenance import run_metadata
 # the writer's wall clock, driven here: how long the writes take (a loaded host) cannot add commits
 clock = [1000.0]
 bag.time = types.SimpleNamespace(monotonic=lambda: clock[0])

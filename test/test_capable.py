@@ -1,10 +1,10 @@
-"""Percent capable over time (core/capable.py): Kaplan–Meier against a hand calculation and a
+"""Percent capable over time (core/analysis/capable.py): Kaplan–Meier against a hand calculation and a
 second implementation, the bootstrap, and the exertion stop that plugs in."""
 import numpy as np
 import pytest
 
-from fatigue_dhm_ros.core import capable
-from fatigue_dhm_ros.core.capable import (
+from fatigue_dhm_ros.core.analysis import capable
+from fatigue_dhm_ros.core.analysis.capable import (
     BORG_STOP,
     CapableError,
     OperatorStop,

@@ -1,6 +1,6 @@
-"""The caveats of a report (core/caveats.py) against hand calculations and the strength table."""
-from fatigue_dhm_ros.core import strength_sources as src
-from fatigue_dhm_ros.core.caveats import hand_misses, limit_cycles, strength_row_caveat, switch_rate
+"""The caveats of a report (core/analysis/caveats.py) against hand calculations and the strength table."""
+from fatigue_dhm_ros.core.analysis.caveats import hand_misses, limit_cycles, strength_row_caveat, switch_rate
+from fatigue_dhm_ros.core.model import strength_sources as src
 
 
 def test_switch_rate_and_limit_cycles():

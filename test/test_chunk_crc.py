@@ -1,6 +1,6 @@
 """Issue 23.15: 4 KiB of random bytes written inside an mcap went unnoticed (`analyze` exited 0):
 rosbags' mcap writer stored no chunk CRC (0, "not computed"), so nothing could tell. BagWriter now
-stores them, open_bag checks every chunk (core/chunk_crc.py) and names the damaged span; `bag info`
+stores them, open_bag checks every chunk (core/bagio/chunk_crc.py) and names the damaged span; `bag info`
 shows it; `bag recover` keeps every intact chunk."""
 import subprocess
 import sys
@@ -11,8 +11,8 @@ from mcap.reader import make_reader
 from rosbags.rosbag2 import StoragePlugin, Writer
 
 from fatigue_dhm_ros import messages
-from fatigue_dhm_ros.core.bag import BagError, open_bag
-from fatigue_dhm_ros.core.chunk_crc import check_mcap
+from fatigue_dhm_ros.core.bagio.bag import BagError, open_bag
+from fatigue_dhm_ros.core.bagio.chunk_crc import check_mcap
 from fatigue_dhm_ros.messages.types import typestore
 
 T = 400   # steps: some 20 chunks of 64 KiB
@@ -27,8 +27,8 @@ def _bag(path, compression="none"):
     from test_analysis import make_run, steps_of
     from test_rundata import HUMAN
 
-    from fatigue_dhm_ros.core.bag import BagWriter
-    from fatigue_dhm_ros.core.provenance import run_metadata
+    from fatigue_dhm_ros.core.bagio.bag import BagWriter
+    from fatigue_dhm_ros.core.runtime.provenance import run_metadata
     with BagWriter(path, "mcap", run_metadata(HUMAN, task=("hand_r", "hand_l"), body=("hand_r",)),
                    compression=compression) as w:
         for sd in steps_of(make_run(T=T)):

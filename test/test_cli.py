@@ -3,8 +3,8 @@ module that cannot be imported is named, never skipped."""
 import pytest
 
 from fatigue_dhm_ros import cli
-from fatigue_dhm_ros.core.bag import BagError
-from fatigue_dhm_ros.core.params import ParameterError
+from fatigue_dhm_ros.core.bagio.bag import BagError
+from fatigue_dhm_ros.core.config.params import ParameterError
 from fatigue_dhm_ros.errors import FatigueDHMError, RunError
 from fatigue_dhm_ros.messages import MessageError
 from fatigue_dhm_ros.tools import model

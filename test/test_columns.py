@@ -9,10 +9,10 @@ import numpy as np
 import pytest
 
 from fatigue_dhm_ros import messages
-from fatigue_dhm_ros.core.bag import BagWriter, open_bag
-from fatigue_dhm_ros.core.loop import Loop
-from fatigue_dhm_ros.core.provenance import run_metadata
-from fatigue_dhm_ros.core.scenario import Scenario
+from fatigue_dhm_ros.core.bagio.bag import BagWriter, open_bag
+from fatigue_dhm_ros.core.runtime.loop import Loop
+from fatigue_dhm_ros.core.runtime.provenance import run_metadata
+from fatigue_dhm_ros.core.runtime.scenario import Scenario
 from fatigue_dhm_ros.messages import columns
 from fatigue_dhm_ros.messages.types import typestore
 

@@ -1,19 +1,19 @@
-"""The configuration tree (core/config_tree.py): every section read once per run, each
+"""The configuration tree (core/runtime/config_tree.py): every section read once per run, each
 component built from its own config, every key documented once."""
 from collections import Counter
 from pathlib import Path
 
 import pytest
 
-from fatigue_dhm_ros.core import params
-from fatigue_dhm_ros.core.config_tree import ScenarioConfig, declarations
-from fatigue_dhm_ros.core.controller.lqp import ControllerConfig
-from fatigue_dhm_ros.core.fatigue import FatigueConfig
-from fatigue_dhm_ros.core.loop import Loop
-from fatigue_dhm_ros.core.params import ParameterError, RecordingParams, load_params
-from fatigue_dhm_ros.core.physics import PhysicsConfig
-from fatigue_dhm_ros.core.scenario import Scenario
-from fatigue_dhm_ros.core.strength import StrengthConfig
+from fatigue_dhm_ros.core.config import params
+from fatigue_dhm_ros.core.config.params import ParameterError, RecordingParams, load_params
+from fatigue_dhm_ros.core.control.lqp import ControllerConfig
+from fatigue_dhm_ros.core.model.fatigue import FatigueConfig
+from fatigue_dhm_ros.core.model.strength import StrengthConfig
+from fatigue_dhm_ros.core.runtime.config_tree import ScenarioConfig, declarations
+from fatigue_dhm_ros.core.runtime.loop import Loop
+from fatigue_dhm_ros.core.runtime.scenario import Scenario
+from fatigue_dhm_ros.core.simulation.physics import PhysicsConfig
 
 CONFIG = Path(__file__).resolve().parents[1] / "config"
 
@@ -60,8 +60,8 @@ def test_components_receive_their_own_config(monkeypatch):
 def test_physics_needs_no_controller_config():
     """The task's forces reach the physics through the tree; perturbation.py imports neither the
     task plan nor the controller."""
-    import fatigue_dhm_ros.core.perturbation as perturbation
-    import fatigue_dhm_ros.core.task_plan as task_plan
+    import fatigue_dhm_ros.core.control.task_plan as task_plan
+    import fatigue_dhm_ros.core.simulation.perturbation as perturbation
 
     schedule_code, plan_code = (Path(m.__file__).read_text() for m in (perturbation, task_plan))
     assert "ControllerConfig" not in schedule_code and "from .task_plan" not in schedule_code
@@ -91,9 +91,9 @@ def test_keys_are_recorded_into_a_nodes_parameters():
 
 
 def test_every_key_is_described_in_one_place():
-    """A key's description and unit come from its reader call or from core/param_docs.py's
+    """A key's description and unit come from its reader call or from core/config/param_docs.py's
     table, never from both (one place to change it)."""
-    from fatigue_dhm_ros.core.param_docs import param_doc
+    from fatigue_dhm_ros.core.config.param_docs import param_doc
 
     seen = {}
     for config in ("reference.yaml", "reach_push_return.yaml", "reference_girdle_locked.yaml"):
@@ -101,7 +101,7 @@ def test_every_key_is_described_in_one_place():
         ScenarioConfig.from_params(flat)
         seen.update(flat.reads)
     twice = [k for k, r in seen.items() if r.description and param_doc(k) is not None]
-    assert not twice, f"described by the reader and by core/param_docs.py: {twice}"
+    assert not twice, f"described by the reader and by core/config/param_docs.py: {twice}"
     documented = declarations(load_params(CONFIG / "reach_push_return.yaml"))
     assert documented["fatigue.groups.shoulder.F"].unit == "1/s"
     assert documented["launch.timeout"].description == "wall time a stage waits for an input of a step"

@@ -1,12 +1,12 @@
-"""core/contacts.py: one sole geometry for physics and controller."""
+"""core/model/contacts.py: one sole geometry for physics and controller."""
 import numpy as np
 import pinocchio as pin
 
-from fatigue_dhm_ros.core import names
-from fatigue_dhm_ros.core.contacts import SoleGeometry
-from fatigue_dhm_ros.core.controller import LQPController
-from fatigue_dhm_ros.core.human import build_human
-from fatigue_dhm_ros.core.physics import Physics
+from fatigue_dhm_ros.core.control import LQPController
+from fatigue_dhm_ros.core.model import names
+from fatigue_dhm_ros.core.model.contacts import SoleGeometry
+from fatigue_dhm_ros.core.model.human import build_human
+from fatigue_dhm_ros.core.simulation.physics import Physics
 
 
 def test_corner_offsets_are_the_model_frames_and_shared():

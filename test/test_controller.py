@@ -9,11 +9,11 @@ import numpy as np
 import pinocchio as pin
 import pytest
 
-from fatigue_dhm_ros.core import names
-from fatigue_dhm_ros.core.controller import LQPController
-from fatigue_dhm_ros.core.human import build_human
-from fatigue_dhm_ros.core.params import ParameterError
-from fatigue_dhm_ros.core.physics import Physics
+from fatigue_dhm_ros.core.config.params import ParameterError
+from fatigue_dhm_ros.core.control import LQPController
+from fatigue_dhm_ros.core.model import names
+from fatigue_dhm_ros.core.model.human import build_human
+from fatigue_dhm_ros.core.simulation.physics import Physics
 
 G = 9.81
 PUSH = {"perturbations.names": ["push"], "perturbations.push.frame": "grip_r",
@@ -382,8 +382,8 @@ def test_documented_parameter_snippet_is_accepted(human, tmp_path):
     import re
     from pathlib import Path
 
-    from fatigue_dhm_ros.core.params import load_params
-    from fatigue_dhm_ros.core.perturbation import PerturbationSchedule
+    from fatigue_dhm_ros.core.config.params import load_params
+    from fatigue_dhm_ros.core.simulation.perturbation import PerturbationSchedule
 
     text = (Path(__file__).parent.parent / "docs" / "reference" / "control-params.md").read_text()
     block = re.search(r"```yaml\n(.*?)```", text, re.S).group(1)
@@ -391,7 +391,7 @@ def test_documented_parameter_snippet_is_accepted(human, tmp_path):
     path.write_text(block)
     flat = load_params(path)
     assert any(k.startswith("physics.") for k in flat) and any(k.startswith("controller.") for k in flat)
-    from fatigue_dhm_ros.core.physics import PhysicsConfig
+    from fatigue_dhm_ros.core.simulation.physics import PhysicsConfig
     Physics.from_params(flat, human)
     assert PhysicsConfig.from_params(flat) == PhysicsConfig.from_params({})
     assert PerturbationSchedule.from_params(flat).bodies == PerturbationSchedule.from_params({}).bodies

@@ -1,7 +1,7 @@
 """core.decimate: plotted lines keep every slice's extremes, in time order, within the point budget."""
 import numpy as np
 
-from fatigue_dhm_ros.core import decimate
+from fatigue_dhm_ros.core.analysis import decimate
 
 
 def test_short_series_are_kept_whole():

@@ -10,7 +10,7 @@ from rcl_interfaces.msg import ParameterType, ParameterValue
 from rcl_interfaces.srv import DescribeParameters, GetParameters, ListParameters, SetParameters
 from rclpy.executors import SingleThreadedExecutor
 
-from fatigue_dhm_ros.core.params import ParamReader, RecordingParams, load_params
+from fatigue_dhm_ros.core.config.params import ParamReader, RecordingParams, load_params
 from fatigue_dhm_ros.nodes.fatigue_node import FatigueNode
 from fatigue_dhm_ros.nodes.recorder_node import RecorderNode
 

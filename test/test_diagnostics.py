@@ -9,8 +9,8 @@ import rclpy
 from diagnostic_msgs.msg import DiagnosticArray
 from rclpy.executors import SingleThreadedExecutor
 
-from fatigue_dhm_ros.core import names
-from fatigue_dhm_ros.core.progress import Progress, binding_bounds
+from fatigue_dhm_ros.core.model import names
+from fatigue_dhm_ros.core.runtime.progress import Progress, binding_bounds
 
 CONFIG = Path(__file__).resolve().parents[1] / "config" / "reference.yaml"
 DEADLINE = 300.0

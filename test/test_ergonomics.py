@@ -21,12 +21,12 @@ import math
 import numpy as np
 import pytest
 
-from fatigue_dhm_ros.core import names
-from fatigue_dhm_ros.core.ergonomics import assess, en1005, iso11226, reba, rula
-from fatigue_dhm_ros.core.ergonomics import tables as tb
-from fatigue_dhm_ros.core.ergonomics.mapping import KEYS, body_angles, posture_coordinates
-from fatigue_dhm_ros.core.ergonomics.settings import ErgonomicsSettings
-from fatigue_dhm_ros.core.params import ParameterError
+from fatigue_dhm_ros.core.analysis.ergonomics import assess, en1005, iso11226, reba, rula
+from fatigue_dhm_ros.core.analysis.ergonomics import tables as tb
+from fatigue_dhm_ros.core.analysis.ergonomics.mapping import KEYS, body_angles, posture_coordinates
+from fatigue_dhm_ros.core.analysis.ergonomics.settings import ErgonomicsSettings
+from fatigue_dhm_ros.core.config.params import ParameterError
+from fatigue_dhm_ros.core.model import names
 
 CFG = ErgonomicsSettings()
 EPS = 1e-6
@@ -525,7 +525,7 @@ def test_iso11226_hold_restarts_after_leaving_the_band():
 
 @pytest.fixture(scope="module")
 def human():
-    from fatigue_dhm_ros.core.human import build_human
+    from fatigue_dhm_ros.core.model.human import build_human
     return build_human()
 
 
@@ -751,14 +751,14 @@ def test_assess_run_scores_iso11226_only_for_a_static_posture():
     s = assess.for_summary(a)
     assert s["iso11226"]["steps"]["trunk"] == {"index": [0], "value": [2]}
     assert a["angle_ranges_deg"]["head_inclination"]["run"] == pytest.approx([70, 70])
-    from fatigue_dhm_ros.core.analysis import to_jsonable
+    from fatigue_dhm_ros.core.analysis.indicators import to_jsonable
     from fatigue_dhm_ros.tools import report
     html = report._ergonomics_section(to_jsonable(s), {})
     assert "<td>ISO 11226 (static posture)</td><td>not acceptable</td><td>100.0 %</td>" in html
 
 
 def test_study_runs_score_the_legs_from_the_stored_foot_forces(tmp_path):
-    from fatigue_dhm_ros.core.ergonomics.study import run_of
+    from fatigue_dhm_ros.study.ergonomics import run_of
 
     T = 20
     q, base = np.zeros((T, len(names.COORDINATES))), np.zeros((T, 13))

@@ -1,4 +1,4 @@
-"""The Borg CR-10 proxy (core/exertion.py) against hand computations, the exertion stop in
+"""The Borg CR-10 proxy (core/model/exertion.py) against hand computations, the exertion stop in
 the in-process loop and in the node graph at the step a hand computation gives, the optional
 topics /dhm/exertion and /dhm/fatigue_units in the bags of both and their validation, and
 the matched-exertion cycle selection of the analysis."""
@@ -10,14 +10,14 @@ import pytest
 from conftest import check_contract, launch_overridden
 
 from fatigue_dhm_ros import messages
-from fatigue_dhm_ros.core import fatigue
-from fatigue_dhm_ros.core.bag import open_bag
-from fatigue_dhm_ros.core.exertion import Exertion
-from fatigue_dhm_ros.core.loop import Loop
-from fatigue_dhm_ros.core.params import ParameterError, dump_params, load_params
-from fatigue_dhm_ros.core.rundata import load_run
-from fatigue_dhm_ros.core.scenario import Scenario
-from fatigue_dhm_ros.core.task_analysis import exertion_cycles, read_exertion
+from fatigue_dhm_ros.core.analysis.task_analysis import exertion_cycles, read_exertion
+from fatigue_dhm_ros.core.bagio.bag import open_bag
+from fatigue_dhm_ros.core.bagio.rundata import load_run
+from fatigue_dhm_ros.core.config.params import ParameterError, dump_params, load_params
+from fatigue_dhm_ros.core.model import fatigue
+from fatigue_dhm_ros.core.model.exertion import Exertion
+from fatigue_dhm_ros.core.runtime.loop import Loop
+from fatigue_dhm_ros.core.runtime.scenario import Scenario
 from fatigue_dhm_ros.nodes.base import run_graph
 from fatigue_dhm_ros.tools.simulate import simulate
 from fatigue_dhm_ros.tools.task_report import add_task

@@ -6,8 +6,8 @@ import numpy as np
 import pytest
 
 from fatigue_dhm_ros import cli
-from fatigue_dhm_ros.core import fatigue, names
-from fatigue_dhm_ros.core.params import ParameterError, load_params
+from fatigue_dhm_ros.core.config.params import ParameterError, load_params
+from fatigue_dhm_ros.core.model import fatigue, names
 
 SHOULDER = (0.01820, 0.00168)  # Frey-Law, Looft & Heitsman 2012 Table 1
 IDX = names.COORDINATES.index
@@ -306,7 +306,7 @@ def test_documented_parameter_block_is_valid(tmp_path):
     """The YAML block of docs/reference/physiology-params.md builds both models with the defaults."""
     from pathlib import Path
 
-    from fatigue_dhm_ros.core import strength
+    from fatigue_dhm_ros.core.model import strength
 
     text = (Path(__file__).resolve().parents[1] / "docs" / "reference" / "physiology-params.md").read_text()
     block = text.split("```yaml\n", 1)[1].split("```", 1)[0]

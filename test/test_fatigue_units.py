@@ -1,4 +1,4 @@
-"""Muscle-group 3CC units (core/fatigue_units.py): the combined load against a hand
+"""Muscle-group 3CC units (core/model/fatigue_units.py): the combined load against a hand
 calculation, an unmapped configuration equal to the per-direction model of before, the
 trapezius row against the endurance time it is fitted to, and the parameter errors."""
 import math
@@ -6,9 +6,9 @@ import math
 import numpy as np
 import pytest
 
-from fatigue_dhm_ros.core import fatigue, names
-from fatigue_dhm_ros.core.fatigue_units import direction_index
-from fatigue_dhm_ros.core.params import ParameterError
+from fatigue_dhm_ros.core.config.params import ParameterError
+from fatigue_dhm_ros.core.model import fatigue, names
+from fatigue_dhm_ros.core.model.fatigue_units import direction_index
 
 C = names.COORDINATES.index
 DELTOID = {"fatigue.units.deltoid_r.directions": ["arm_flex_r+", "arm_add_r-"]}
@@ -107,7 +107,7 @@ def test_the_trapezius_row_reproduces_the_endurance_time_it_is_fitted_to():
 
 
 def test_the_population_spread_varies_the_trapezius_row():
-    from fatigue_dhm_ros.core.population import apply_operator, sample
+    from fatigue_dhm_ros.core.model.population import apply_operator, sample
 
     op = sample(1, "female", seed=5)[0][0]
     flat = apply_operator({}, op)

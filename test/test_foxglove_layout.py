@@ -8,7 +8,7 @@ from pathlib import Path
 import numpy as np
 
 from fatigue_dhm_ros import messages as msgs
-from fatigue_dhm_ros.core import names
+from fatigue_dhm_ros.core.model import names
 from fatigue_dhm_ros.messages.types import typestore
 
 LAYOUT = Path(__file__).resolve().parents[1] / "foxglove" / "fatigue_dhm_layout.json"

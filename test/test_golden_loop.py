@@ -32,10 +32,10 @@ from pathlib import Path
 
 import numpy as np
 
-from fatigue_dhm_ros.core import names
-from fatigue_dhm_ros.core.fatigue import DEFAULT_GROUPS
-from fatigue_dhm_ros.core.loop import Loop
-from fatigue_dhm_ros.core.scenario import Scenario
+from fatigue_dhm_ros.core.model import names
+from fatigue_dhm_ros.core.model.fatigue import DEFAULT_GROUPS
+from fatigue_dhm_ros.core.runtime.loop import Loop
+from fatigue_dhm_ros.core.runtime.scenario import Scenario
 
 ROOT = Path(__file__).resolve().parents[1]
 CONFIG = ROOT / "config" / "reference.yaml"

@@ -11,10 +11,10 @@ import pytest
 from conftest import fatigue_dhm_command
 
 from fatigue_dhm_ros.cli import main as cli_main
-from fatigue_dhm_ros.core import names
-from fatigue_dhm_ros.core.anthropometry import ANSUR_II_PRESETS, de_leva_table
-from fatigue_dhm_ros.core.human import G, HumanModel, HumanModelError, build_human, build_preset, mass_pct_total
-from fatigue_dhm_ros.core.params import ParameterError
+from fatigue_dhm_ros.core.config.params import ParameterError
+from fatigue_dhm_ros.core.model import names
+from fatigue_dhm_ros.core.model.anthropometry import ANSUR_II_PRESETS, de_leva_table
+from fatigue_dhm_ros.core.model.human import G, HumanModel, HumanModelError, build_human, build_preset, mass_pct_total
 
 VENV_BIN = Path(sys.executable).parent
 

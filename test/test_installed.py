@@ -44,7 +44,7 @@ def test_an_installed_study_finds_the_shipped_base_scenarios_and_the_cli_is_on_p
     exe = shutil.which("fatigue-dhm", path=env["PATH"])
     assert exe == str(prefix / "bin" / "fatigue-dhm")
     assert str(prefix / "bin" / "fatigue-dhm") in (tmp_path / "record.txt").read_text()   # colcon removes it too
-    res = subprocess.run([sys.executable, "-c", "import fatigue_dhm_ros.core.study as s; print(s.__file__); "
+    res = subprocess.run([sys.executable, "-c", "import fatigue_dhm_ros.study.runner as s; print(s.__file__); "
                           "print(s.resolve_base('reference', s.Path('study.yaml')))"],
                          cwd=work, env=env, capture_output=True, text=True, timeout=120)
     assert res.returncode == 0, res.stderr

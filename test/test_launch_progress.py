@@ -1,7 +1,7 @@
 """``launch`` progress bar (issue 14): the bar follows physics' progress lines, other lines pass."""
 import io
 
-from fatigue_dhm_ros.core.progress import Progress, parse_line
+from fatigue_dhm_ros.core.runtime.progress import Progress, parse_line
 from fatigue_dhm_ros.tools.launcher import LogBar
 
 

@@ -19,9 +19,9 @@ from sensor_msgs.msg import JointState
 from std_msgs.msg import String
 
 from fatigue_dhm_ros import messages
-from fatigue_dhm_ros.core.bag import open_bag, params_from_metadata
-from fatigue_dhm_ros.core.loop import Loop
-from fatigue_dhm_ros.core.scenario import Scenario
+from fatigue_dhm_ros.core.bagio.bag import open_bag, params_from_metadata
+from fatigue_dhm_ros.core.runtime.loop import Loop
+from fatigue_dhm_ros.core.runtime.scenario import Scenario
 from fatigue_dhm_ros.nodes.base import READY, READY_SUB_QOS
 from fatigue_dhm_ros.tools import launcher
 from fatigue_dhm_ros.tools.simulate import simulate

@@ -5,8 +5,8 @@ from rclpy.serialization import serialize_message
 from rosbags.typesys import Stores, get_typestore
 
 from fatigue_dhm_ros import messages
-from fatigue_dhm_ros.core import names
-from fatigue_dhm_ros.core.stepdata import StepData
+from fatigue_dhm_ros.core.model import names
+from fatigue_dhm_ros.core.runtime.stepdata import StepData
 from fatigue_dhm_ros.messages import wire as cdr_wire
 from fatigue_dhm_ros.tools.message_text import format_message
 
@@ -330,7 +330,7 @@ def test_big_endian_template_equals_rosbags_serialization():
 def test_contract_registry_owns_required_and_optional_topics():
     """One registry: TOPICS (published every run, publish order) and the optional topics;
     the bag loader's topic list is derived from it, and an optional topic decodes like any."""
-    from fatigue_dhm_ros.core import rundata
+    from fatigue_dhm_ros.core.bagio import rundata
     assert messages.TASK_STATE in messages.SPECS and messages.TASK_STATE in messages.OPTIONAL_TOPICS
     assert messages.TASK_STATE not in messages.TOPICS
     assert list(messages.step_cdr(make_step())) == list(messages.TOPICS)

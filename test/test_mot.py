@@ -4,8 +4,8 @@ import math
 import numpy as np
 import pytest
 
-from fatigue_dhm_ros.core import names
-from fatigue_dhm_ros.core import opensim_mot as mot
+from fatigue_dhm_ros.core.bagio import opensim_mot as mot
+from fatigue_dhm_ros.core.model import names
 
 NJ = len(names.COORDINATES)
 C = mot.C_OURS_TO_OS

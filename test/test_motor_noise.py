@@ -1,14 +1,14 @@
-"""Signal-dependent motor noise (core/motor_noise.py) and its place in the physics stage."""
+"""Signal-dependent motor noise (core/simulation/motor_noise.py) and its place in the physics stage."""
 import math
 
 import numpy as np
 import pytest
 
-from fatigue_dhm_ros.core import names
-from fatigue_dhm_ros.core.loop import Loop
-from fatigue_dhm_ros.core.motor_noise import MotorNoise, MotorNoiseConfig
-from fatigue_dhm_ros.core.params import ParameterError, load_params
-from fatigue_dhm_ros.core.scenario import Scenario
+from fatigue_dhm_ros.core.config.params import ParameterError, load_params
+from fatigue_dhm_ros.core.model import names
+from fatigue_dhm_ros.core.runtime.loop import Loop
+from fatigue_dhm_ros.core.runtime.scenario import Scenario
+from fatigue_dhm_ros.core.simulation.motor_noise import MotorNoise, MotorNoiseConfig
 
 STEPS = 40
 

@@ -8,9 +8,9 @@ from conftest import check_contract
 from test_launcher import CONFIG, DEADLINE, assert_equal_to_loop, cli
 
 from fatigue_dhm_ros import messages
-from fatigue_dhm_ros.core.bag import open_bag
-from fatigue_dhm_ros.core.namespace import contract_name, frame_prefix, graph_name, in_namespace, relative_name
-from fatigue_dhm_ros.core.params import load_params
+from fatigue_dhm_ros.core.bagio.bag import open_bag
+from fatigue_dhm_ros.core.config.namespace import contract_name, frame_prefix, graph_name, in_namespace, relative_name
+from fatigue_dhm_ros.core.config.params import load_params
 from fatigue_dhm_ros.tools import launcher
 from fatigue_dhm_ros.tools.simulate import simulate
 

@@ -15,10 +15,10 @@ from sensor_msgs.msg import JointState
 from std_msgs.msg import Float64MultiArray
 
 from fatigue_dhm_ros import messages
-from fatigue_dhm_ros.core import names
-from fatigue_dhm_ros.core.params import load_params
-from fatigue_dhm_ros.core.scenario import Scenario
-from fatigue_dhm_ros.core.stages import FatigueStage
+from fatigue_dhm_ros.core.config.params import load_params
+from fatigue_dhm_ros.core.model import names
+from fatigue_dhm_ros.core.runtime.scenario import Scenario
+from fatigue_dhm_ros.core.runtime.stages import FatigueStage
 from fatigue_dhm_ros.nodes.base import STATE_BUNDLE, expected_subscribers, loop_qos
 from fatigue_dhm_ros.nodes.fatigue_node import FatigueNode
 

@@ -11,8 +11,8 @@ from test_bag import write_bag
 from test_nodes import CONFIG
 
 from fatigue_dhm_ros import messages
-from fatigue_dhm_ros.core.bag import open_bag
-from fatigue_dhm_ros.core.params import load_params
+from fatigue_dhm_ros.core.bagio.bag import open_bag
+from fatigue_dhm_ros.core.config.params import load_params
 from fatigue_dhm_ros.nodes.base import spin
 from fatigue_dhm_ros.tools import launcher
 

@@ -6,9 +6,9 @@ import pytest
 
 osim = pytest.importorskip("opensim")
 
-from fatigue_dhm_ros.core import names, strength  # noqa: E402
-from fatigue_dhm_ros.core import strength_sources as src  # noqa: E402
-from fatigue_dhm_ros.core.opensim_strength import OpenSimElbow  # noqa: E402
+from fatigue_dhm_ros.core.model import names, strength  # noqa: E402
+from fatigue_dhm_ros.core.model import strength_sources as src  # noqa: E402
+from fatigue_dhm_ros.core.model.opensim_strength import OpenSimElbow  # noqa: E402
 
 # arm26 maxima at a = 1 computed with OpenSim 4.6 on the original arm26.osim (REFERENCES §3)
 PUBLISHED = {0: (24.8, 32.6), 30: (40.7, 42.7), 60: (58.7, 40.0), 90: (66.3, 38.8),

@@ -10,7 +10,7 @@ import pytest
 import rclpy
 from rclpy.executors import SingleThreadedExecutor
 
-from fatigue_dhm_ros.core.params import load_params
+from fatigue_dhm_ros.core.config.params import load_params
 from fatigue_dhm_ros.nodes.fatigue_node import FatigueNode
 from fatigue_dhm_ros.nodes.recorder_node import RecorderNode
 

@@ -1,13 +1,13 @@
 """Every parameter a node declares has a real description and, where it is a number, a unit
-(core/param_docs.py or the reader's own), which ``ros2 param describe`` shows; no entry of
+(core/config/param_docs.py or the reader's own), which ``ros2 param describe`` shows; no entry of
 the table is stale."""
 from pathlib import Path
 
 import pytest
 
-from fatigue_dhm_ros.core.ergonomics.settings import ErgonomicsSettings
-from fatigue_dhm_ros.core.param_docs import DIMENSIONLESS, PARAM_DOCS, doc_pattern
-from fatigue_dhm_ros.core.params import RecordingParams
+from fatigue_dhm_ros.core.analysis.ergonomics.settings import ErgonomicsSettings
+from fatigue_dhm_ros.core.config.param_docs import DIMENSIONLESS, PARAM_DOCS, doc_pattern
+from fatigue_dhm_ros.core.config.params import RecordingParams
 from fatigue_dhm_ros.nodes.constrained_controller_node import ConstrainedControllerNode
 from fatigue_dhm_ros.nodes.declared import AUTO_PARAMS, description, documented
 from fatigue_dhm_ros.nodes.dummy_controller_node import DummyControllerNode
@@ -61,8 +61,9 @@ def test_every_declared_parameter_is_described_with_its_unit(declared):
         if len(words) < 3 or text in (key, key.rsplit(".", 1)[-1]):
             missing.append(f"{key}: description {text!r}")
         if read.kind in ("number", "numbers") and not unit:
-            missing.append(f"{key}: a number without a unit (core/param_docs.py; {DIMENSIONLESS!r} for pure numbers)")
-    assert not missing, "add to core/param_docs.py PARAM_DOCS (or the reader call):\n" + "\n".join(missing)
+            missing.append(f"{key}: a number without a unit "
+                           f"(core/config/param_docs.py; {DIMENSIONLESS!r} for pure numbers)")
+    assert not missing, "add to core/config/param_docs.py PARAM_DOCS (or the reader call):\n" + "\n".join(missing)
 
 
 def test_no_entry_of_the_table_is_stale(declared):

@@ -4,9 +4,9 @@ import subprocess
 import sys
 from pathlib import Path
 
-from fatigue_dhm_ros.core.config_tree import ScenarioConfig
-from fatigue_dhm_ros.core.param_reference import families, key_table
-from fatigue_dhm_ros.core.params import load_params
+from fatigue_dhm_ros.core.config.params import load_params
+from fatigue_dhm_ros.core.runtime.config_tree import ScenarioConfig
+from fatigue_dhm_ros.core.runtime.param_reference import families, key_table
 
 ROOT = Path(__file__).resolve().parents[1]
 PAGE = ROOT / "docs" / "reference" / "parameters-generated.md"

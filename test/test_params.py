@@ -1,8 +1,8 @@
 """ros__parameters files: sections, dotted names, number rules, errors naming the key."""
 import pytest
 
-from fatigue_dhm_ros.core.params import ParameterError, ParamReader, dump_params, load_params, parse_yaml
-from fatigue_dhm_ros.core.scenario import Scenario
+from fatigue_dhm_ros.core.config.params import ParameterError, ParamReader, dump_params, load_params, parse_yaml
+from fatigue_dhm_ros.core.runtime.scenario import Scenario
 
 TEXT = """
 /**:
@@ -93,14 +93,14 @@ def test_known_keys_are_what_the_reader_read():
 
 
 def _configs():
-    from fatigue_dhm_ros.core.config_tree import LaunchConfig, RecorderConfig
-    from fatigue_dhm_ros.core.controller.lqp import ControllerConfig
-    from fatigue_dhm_ros.core.fatigue import FatigueConfig
-    from fatigue_dhm_ros.core.human import HumanModel
-    from fatigue_dhm_ros.core.motor_noise import MotorNoiseConfig
-    from fatigue_dhm_ros.core.perturbation import PerturbationSchedule
-    from fatigue_dhm_ros.core.physics import PhysicsConfig
-    from fatigue_dhm_ros.core.strength import StrengthConfig
+    from fatigue_dhm_ros.core.control.lqp import ControllerConfig
+    from fatigue_dhm_ros.core.model.fatigue import FatigueConfig
+    from fatigue_dhm_ros.core.model.human import HumanModel
+    from fatigue_dhm_ros.core.model.strength import StrengthConfig
+    from fatigue_dhm_ros.core.runtime.config_tree import LaunchConfig, RecorderConfig
+    from fatigue_dhm_ros.core.simulation.motor_noise import MotorNoiseConfig
+    from fatigue_dhm_ros.core.simulation.perturbation import PerturbationSchedule
+    from fatigue_dhm_ros.core.simulation.physics import PhysicsConfig
     return [("fatigue", FatigueConfig.from_params, {"fatigue.L_D": 10.0, "fatigue.groups.knee.F": 0.01}),
             ("strength", StrengthConfig.from_params, {"strength.opensim.resolution": 0.02,
                                                       "strength.scale_of.knee_angle_r": 0.9}),

@@ -3,12 +3,12 @@ import numpy as np
 import pinocchio as pin
 import pytest
 
-from fatigue_dhm_ros.core import names
-from fatigue_dhm_ros.core.controller import LQPController
-from fatigue_dhm_ros.core.human import build_human
-from fatigue_dhm_ros.core.params import ParameterError
-from fatigue_dhm_ros.core.perturbation import Perturbation, PerturbationSchedule
-from fatigue_dhm_ros.core.physics import Physics, SimulationDivergedError
+from fatigue_dhm_ros.core.config.params import ParameterError
+from fatigue_dhm_ros.core.control import LQPController
+from fatigue_dhm_ros.core.model import names
+from fatigue_dhm_ros.core.model.human import build_human
+from fatigue_dhm_ros.core.simulation.perturbation import Perturbation, PerturbationSchedule
+from fatigue_dhm_ros.core.simulation.physics import Physics, SimulationDivergedError
 
 G = G0 = 9.81
 HEAVY = np.array([c.startswith(("lumbar", "hip", "knee", "arm_flex", "elbow")) for c in names.COORDINATES])
@@ -193,7 +193,7 @@ def test_contact_step_agrees_with_pinocchio_admm(human, monkeypatch):
     """Our contact problem (inscribed 8-face pyramid, DAQP) against Pinocchio 4's ADMM on
     the exact Coulomb cone, same Delassus G and g, for a sticking standing state: the
     corner distribution is not unique (4 corners per rigid foot), the foot impulses are."""
-    from fatigue_dhm_ros.core import physics
+    from fatigue_dhm_ros.core.simulation import physics
     q0 = human.standing_configuration({"elbow_flex_r": 1.57})
     p = Physics.from_params({"physics.substeps": 1}, human, q0)
     cap = {}
@@ -245,7 +245,7 @@ def test_contact_problem_rows_match_corner_jacobians(human, monkeypatch):
     sole Jacobians and the corner map, equal those from pinocchio's own corner-frame
     Jacobians (rows: normals of the corners in reach, then x, y of each), for all corners
     in reach and for a subset (the row gather of the other branch)."""
-    from fatigue_dhm_ros.core import physics
+    from fatigue_dhm_ros.core.simulation import physics
     q0 = human.standing_configuration({"elbow_flex_r": 1.57})
     p = Physics.from_params({}, human, q0)
     m, d = p.model, p.model.createData()

@@ -11,7 +11,7 @@ from std_msgs.msg import Float64MultiArray
 from test_bag import write_bag
 
 from fatigue_dhm_ros import messages
-from fatigue_dhm_ros.core.bag import open_bag
+from fatigue_dhm_ros.core.bagio.bag import open_bag
 from fatigue_dhm_ros.nodes.base import loop_qos
 
 DEADLINE = 60.0  # s: a guard against hangs, never a measured duration

@@ -1,16 +1,16 @@
-"""Operator sampling (core/population.py) against the ANSUR II numbers it cites."""
+"""Operator sampling (core/model/population.py) against the ANSUR II numbers it cites."""
 import json
 import math
 
 import numpy as np
 import pytest
 
-from fatigue_dhm_ros.core import names
-from fatigue_dhm_ros.core.anthropometry import MASS_RANGE_KG, STATURE_RANGE_M
-from fatigue_dhm_ros.core.between_subject import ENDURANCE_CV_OF, ENDURANCE_TIMES, HARBO_GROUPS, STRENGTH_CV_OF
-from fatigue_dhm_ros.core.fatigue import DEFAULT_GROUPS, endurance_time
-from fatigue_dhm_ros.core.params import ParameterError
-from fatigue_dhm_ros.core.population import ANSUR_II, ENDURANCE_CV, STRENGTH_CV, apply_operator, presets, sample
+from fatigue_dhm_ros.core.config.params import ParameterError
+from fatigue_dhm_ros.core.model import names
+from fatigue_dhm_ros.core.model.anthropometry import MASS_RANGE_KG, STATURE_RANGE_M
+from fatigue_dhm_ros.core.model.between_subject import ENDURANCE_CV_OF, ENDURANCE_TIMES, HARBO_GROUPS, STRENGTH_CV_OF
+from fatigue_dhm_ros.core.model.fatigue import DEFAULT_GROUPS, endurance_time
+from fatigue_dhm_ros.core.model.population import ANSUR_II, ENDURANCE_CV, STRENGTH_CV, apply_operator, presets, sample
 
 N = 10_000
 
@@ -81,7 +81,7 @@ def test_group_cvs_are_the_sources_numbers():
 
 def test_harbo_groups_are_the_strength_tables_rows():
     """Each coordinate given a Harbo CV is built from those Harbo tests in the strength table."""
-    from fatigue_dhm_ros.core.strength_sources import ROWS
+    from fatigue_dhm_ros.core.model.strength_sources import ROWS
 
     harbo_rows = {(r.coord, r.direction): r.peak[1] for r in ROWS if r.peak[0] == "harbo"}
     assert {c for c, _ in harbo_rows} == set(HARBO_GROUPS)

@@ -1,4 +1,4 @@
-"""core/controller/posture_adaptation.py: the posture reference drifts down the fatigue-weighted
+"""core/control/posture_adaptation.py: the posture reference drifts down the fatigue-weighted
 static effort within the null space of the feet and the tasks, not at all when fresh; the
 dummy's lagged bounds give the loop's reference bit for bit; bad keys fail naming them."""
 from pathlib import Path
@@ -7,13 +7,13 @@ import numpy as np
 import pinocchio as pin
 import pytest
 
-from fatigue_dhm_ros.core import names
-from fatigue_dhm_ros.core.controller import ControllerConfig
-from fatigue_dhm_ros.core.controller.posture_adaptation import PostureAdaptation
-from fatigue_dhm_ros.core.loop import Loop
-from fatigue_dhm_ros.core.params import ParameterError
-from fatigue_dhm_ros.core.scenario import Scenario
-from fatigue_dhm_ros.core.stages import StepController
+from fatigue_dhm_ros.core.config.params import ParameterError
+from fatigue_dhm_ros.core.control import ControllerConfig
+from fatigue_dhm_ros.core.control.posture_adaptation import PostureAdaptation
+from fatigue_dhm_ros.core.model import names
+from fatigue_dhm_ros.core.runtime.loop import Loop
+from fatigue_dhm_ros.core.runtime.scenario import Scenario
+from fatigue_dhm_ros.core.runtime.stages import StepController
 
 ROOT = Path(__file__).resolve().parents[1]
 ADAPTIVE = ROOT / "config" / "reference_adaptive.yaml"

@@ -2,11 +2,11 @@
 import numpy as np
 import pytest
 
-from fatigue_dhm_ros.core import names
-from fatigue_dhm_ros.core.controller import ControllerConfig, LQPController
-from fatigue_dhm_ros.core.controller.posture_yield import PostureYield
-from fatigue_dhm_ros.core.human import build_human
-from fatigue_dhm_ros.core.params import ParameterError
+from fatigue_dhm_ros.core.config.params import ParameterError
+from fatigue_dhm_ros.core.control import ControllerConfig, LQPController
+from fatigue_dhm_ros.core.control.posture_yield import PostureYield
+from fatigue_dhm_ros.core.model import names
+from fatigue_dhm_ros.core.model.human import build_human
 
 I_ADD = names.COORDINATES.index("arm_add_r")
 

@@ -14,7 +14,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from fatigue_dhm_ros.core import names
+from fatigue_dhm_ros.core.model import names
 
 sys.path.insert(0, str(Path(__file__).parent / "tools"))
 from browser_check import check_page, find_browser, screenshot  # noqa: E402
@@ -209,7 +209,7 @@ def test_report_of_a_study_of_the_study_format(tmp_path):
 
 
 def test_report_from_an_existing_analysis(tmp_path, capsys):
-    from fatigue_dhm_ros.core.rundata import load_run
+    from fatigue_dhm_ros.core.bagio.rundata import load_run
     from fatigue_dhm_ros.tools.analyze import analyze_run
     bag = _bag(tmp_path / "run")
     analyze_run(load_run(bag), tmp_path / "out", plots=False)      # summary.json only: quick
@@ -281,7 +281,7 @@ def test_study_report_verdict_first_and_its_three_faults_fixed(tmp_path):
 
 
 def test_band_plot_worst_and_score_axes():
-    from fatigue_dhm_ros.core.ergonomics.study import bands
+    from fatigue_dhm_ros.study.ergonomics import bands
     from fatigue_dhm_ros.tools.report import SCORE_RANGES, _band_plot
     t = np.arange(5.0)
     b = bands([np.array([1.0, 0.9, 0.8, 0.7, 0.6]), np.array([1.0, 0.95, 0.9, 0.85, 0.8])])
@@ -295,7 +295,7 @@ def test_band_plot_worst_and_score_axes():
 
 
 def test_preset_operator_is_described_with_stature_and_mass():
-    from fatigue_dhm_ros.core.anthropometry import ANSUR_II_PRESETS
+    from fatigue_dhm_ros.core.model.anthropometry import ANSUR_II_PRESETS
     from fatigue_dhm_ros.tools.report_verdict import operator_text
     stature, mass, _, sex = ANSUR_II_PRESETS["female-p5"]
     text = operator_text({"human.preset": "female-p5"})

@@ -33,9 +33,9 @@ def test_no_file_refers_outside_the_repository():
 def test_the_contract_page_names_every_topic_label_and_metadata_key():
     """docs/reference/contract.md keeps up with messages/contract.py and provenance.run_metadata."""
     from fatigue_dhm_ros import messages
-    from fatigue_dhm_ros.core.bag import META_PREFIX
-    from fatigue_dhm_ros.core.bagcheck import REQUIRED_METADATA
-    from fatigue_dhm_ros.core.provenance import run_metadata
+    from fatigue_dhm_ros.core.bagio.bag import META_PREFIX
+    from fatigue_dhm_ros.core.bagio.check import REQUIRED_METADATA
+    from fatigue_dhm_ros.core.runtime.provenance import run_metadata
 
     page = (ROOT / "docs" / "reference" / "contract.md").read_text()
     for topic, spec in messages.SPECS.items():

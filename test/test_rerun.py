@@ -6,8 +6,8 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from fatigue_dhm_ros.core.params import load_params
-from fatigue_dhm_ros.core.rundata import load_run
+from fatigue_dhm_ros.core.bagio.rundata import load_run
+from fatigue_dhm_ros.core.config.params import load_params
 
 ROOT = Path(__file__).resolve().parents[1]
 CLI = [sys.executable, "-m", "fatigue_dhm_ros.cli"]
@@ -48,8 +48,8 @@ def test_bag_records_the_software_and_every_resolved_default(tmp_path):
     """The stored parameters are the resolved set (a default the file does not give is
     there with its value), the given keys are listed, and the code is named: version and,
     in this git checkout, the commit that `git rev-parse HEAD` gives."""
-    from fatigue_dhm_ros.core.bag import open_bag, params_from_metadata
-    from fatigue_dhm_ros.core.physics import PhysicsConfig
+    from fatigue_dhm_ros.core.bagio.bag import open_bag, params_from_metadata
+    from fatigue_dhm_ros.core.simulation.physics import PhysicsConfig
 
     bag_dir = tmp_path / "b"
     assert run("simulate", ROOT / "config" / "reference.yaml", "--duration", 0.05, "--bag", bag_dir,
@@ -70,7 +70,7 @@ def test_bag_records_the_software_and_every_resolved_default(tmp_path):
 def test_resolved_parameters_resolve_to_themselves_for_every_shipped_scenario():
     """Writing the defaults changes nothing a reader sees: resolving the resolved set gives it
     back (a preset and stature/mass, both 'given', would fail here)."""
-    from fatigue_dhm_ros.core.provenance import resolved_params
+    from fatigue_dhm_ros.core.runtime.provenance import resolved_params
 
     for path in sorted((ROOT / "config").glob("*.yaml")):
         if path.name.startswith("study"):
@@ -83,9 +83,9 @@ def test_a_parameter_this_version_no_longer_has_is_named(tmp_path):
     """A bag from an (imagined) older version whose parameter was since removed: `params`
     writes the file (nothing lost) and fails with exit 2 naming the key and the version."""
     from fatigue_dhm_ros import messages
-    from fatigue_dhm_ros.core.bag import BagWriter
-    from fatigue_dhm_ros.core.params import dump_params
-    from fatigue_dhm_ros.core.provenance import resolved_params, run_metadata
+    from fatigue_dhm_ros.core.bagio.bag import BagWriter
+    from fatigue_dhm_ros.core.config.params import dump_params
+    from fatigue_dhm_ros.core.runtime.provenance import resolved_params, run_metadata
 
     flat = {"sim.dt": 0.01, "sim.duration": 0.02}
     meta = run_metadata(flat)

@@ -6,8 +6,8 @@ import pytest
 import yaml
 
 from fatigue_dhm_ros import cli
-from fatigue_dhm_ros.core.params import ParameterError, load_params
-from fatigue_dhm_ros.core.scenario import Scenario
+from fatigue_dhm_ros.core.config.params import ParameterError, load_params
+from fatigue_dhm_ros.core.runtime.scenario import Scenario
 from fatigue_dhm_ros.tools import launcher
 
 ROOT = Path(__file__).resolve().parents[1]

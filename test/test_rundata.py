@@ -3,11 +3,11 @@ import numpy as np
 import pytest
 
 from fatigue_dhm_ros import messages
-from fatigue_dhm_ros.core import names
-from fatigue_dhm_ros.core.bag import BagWriter
-from fatigue_dhm_ros.core.provenance import run_metadata
-from fatigue_dhm_ros.core.rundata import RunDataError, load_run, parse_metadata
-from fatigue_dhm_ros.core.stepdata import StepData
+from fatigue_dhm_ros.core.bagio.bag import BagWriter
+from fatigue_dhm_ros.core.bagio.rundata import RunDataError, load_run, parse_metadata
+from fatigue_dhm_ros.core.model import names
+from fatigue_dhm_ros.core.runtime.provenance import run_metadata
+from fatigue_dhm_ros.core.runtime.stepdata import StepData
 
 NJ = len(names.COORDINATES)
 HUMAN = {"human.stature": 1.75, "human.mass": 75.0, "human.sex": "male"}
@@ -78,7 +78,7 @@ def test_load_run_round_trip(tmp_path, storage):
         for key in shapes:
             np.testing.assert_array_equal(getattr(run, key)[k], getattr(sd, key), err_msg=f"{key} step {k}")
     np.testing.assert_array_equal(run.capacity, np.ones((20, NJ, 2)))
-    assert HUMAN.items() <= run.params.items()   # with every default resolved (core/provenance.py)
+    assert HUMAN.items() <= run.params.items()   # with every default resolved (core/runtime/provenance.py)
     assert run.tasks == ("hand_r", "hand_l") and run.bodies == ("hand_r",) and run.contacts == names.CONTACTS
     assert "ros__parameters" in run.metadata["fatigue_dhm.params"]   # raw custom data kept
     assert run.incomplete_steps == ()

@@ -1,4 +1,4 @@
-"""core/scene.py: centre of pressure and support polygon against hand calculations and statics,
+"""core/viz/scene.py: centre of pressure and support polygon against hand calculations and statics,
 task targets and wrenches in their frames from the loop's published state."""
 import itertools
 from pathlib import Path
@@ -6,10 +6,10 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from fatigue_dhm_ros.core.loop import Loop
-from fatigue_dhm_ros.core.scenario import Scenario
-from fatigue_dhm_ros.core.scene import Scene, centre_of_pressure, convex_hull_2d
-from fatigue_dhm_ros.core.state import pinocchio_state
+from fatigue_dhm_ros.core.model.state import pinocchio_state
+from fatigue_dhm_ros.core.runtime.loop import Loop
+from fatigue_dhm_ros.core.runtime.scenario import Scenario
+from fatigue_dhm_ros.core.viz.scene import Scene, centre_of_pressure, convex_hull_2d
 
 CONFIG = Path(__file__).resolve().parents[1] / "config" / "reference.yaml"
 

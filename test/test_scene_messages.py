@@ -5,10 +5,10 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from fatigue_dhm_ros.core.bag import open_bag
-from fatigue_dhm_ros.core.loop import Loop
-from fatigue_dhm_ros.core.scenario import Scenario
-from fatigue_dhm_ros.core.tf import TfTree
+from fatigue_dhm_ros.core.bagio.bag import open_bag
+from fatigue_dhm_ros.core.runtime.loop import Loop
+from fatigue_dhm_ros.core.runtime.scenario import Scenario
+from fatigue_dhm_ros.core.viz.tf import TfTree
 from fatigue_dhm_ros.messages.scene import (
     MARKERS,
     TF,
@@ -56,8 +56,8 @@ def test_templates_write_the_bytes_rosbags_serializes(written):
 
 
 def test_viz_parameters_are_checked():
-    from fatigue_dhm_ros.core.params import ParameterError
-    from fatigue_dhm_ros.core.scene import VizConfig
+    from fatigue_dhm_ros.core.config.params import ParameterError
+    from fatigue_dhm_ros.core.viz.scene import VizConfig
     assert VizConfig.from_params({"viz.decimation": 3}).decimation == 3
     with pytest.raises(ParameterError, match="viz.decimation"):
         VizConfig.from_params({"viz.decimation": 0})

@@ -10,7 +10,7 @@ import rclpy
 from rclpy.signals import SignalHandlerOptions
 
 from fatigue_dhm_ros import messages
-from fatigue_dhm_ros.core.bag import open_bag
+from fatigue_dhm_ros.core.bagio.bag import open_bag
 from fatigue_dhm_ros.messages.bundle import unpack_bundle
 from fatigue_dhm_ros.nodes.base import BUNDLED, STATE_BUNDLE, VIEWER_FEED, spin
 from fatigue_dhm_ros.tools import launcher

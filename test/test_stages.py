@@ -1,4 +1,4 @@
-"""core/stages.py: one problem per state, solved with the nominal and the fatigued bounds by
+"""core/runtime/stages.py: one problem per state, solved with the nominal and the fatigued bounds by
 one StepController as the loop and the constrained node do; the same bits as separate
 problems and as two controllers."""
 from pathlib import Path
@@ -6,10 +6,10 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from fatigue_dhm_ros.core import names
-from fatigue_dhm_ros.core.loop import Loop
-from fatigue_dhm_ros.core.scenario import Scenario
-from fatigue_dhm_ros.core.stages import StepController
+from fatigue_dhm_ros.core.model import names
+from fatigue_dhm_ros.core.runtime.loop import Loop
+from fatigue_dhm_ros.core.runtime.scenario import Scenario
+from fatigue_dhm_ros.core.runtime.stages import StepController
 
 CONFIG = Path(__file__).resolve().parents[1] / "config" / "reference.yaml"
 ARM_ADD_R = names.COORDINATES.index("arm_add_r")

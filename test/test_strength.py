@@ -7,10 +7,10 @@ from types import SimpleNamespace
 import numpy as np
 import pytest
 
-from fatigue_dhm_ros.core import names, strength
-from fatigue_dhm_ros.core import strength_sources as src
-from fatigue_dhm_ros.core import strength_table as table
-from fatigue_dhm_ros.core.params import ParameterError
+from fatigue_dhm_ros.core.config.params import ParameterError
+from fatigue_dhm_ros.core.model import names, strength
+from fatigue_dhm_ros.core.model import strength_sources as src
+from fatigue_dhm_ros.core.model import strength_table as table
 
 IDX = names.COORDINATES.index
 P50 = (84.6, 1.755)    # ANSUR II 50th percentile man (REFERENCES §2)
@@ -264,7 +264,7 @@ def search_log() -> list[tuple[str, str]]:
 def test_strength_table_document_is_current():
     doc = TABLE_DOC.read_text()
     assert doc == table.document(doc), (
-        "regenerate: python -c 'import pathlib; from fatigue_dhm_ros.core import strength_table as t; "
+        "regenerate: python -c 'import pathlib; from fatigue_dhm_ros.core.model import strength_table as t; "
         "p = pathlib.Path(\"docs/reference/strength-table.md\"); p.write_text(t.document(p.read_text()))'")
     # the generated table ends where the appendix begins; the appendix is the search log
     assert doc.startswith(table.markdown()) and table.APPENDIX_HEADING not in table.markdown()
@@ -454,7 +454,7 @@ def test_girdle_rows_are_garner_and_shim_by_hand():
     """The shoulder-girdle rows: Garner & Shim's greatest bilateral hand force, half of it per
     side, × the model's own SC-to-shoulder lateral distance, the pooled (10 M + 9 F) mean taken
     to men with Harbo's shoulder ratio; the lever is the builder's geometry of the P50 man."""
-    from fatigue_dhm_ros.core.human import HumanBuilder
+    from fatigue_dhm_ros.core.model.human import HumanBuilder
     b = HumanBuilder(P50[1], P50[0], "male")
     gh_half = 1.03 * P50[1] / 2 - (b.length("upper_arm") + b.length("forearm") + 0.108 * P50[1])
     assert src.GIRDLE_LEVER_P50 == pytest.approx(gh_half - 0.012 * P50[1], abs=5e-5)
@@ -543,7 +543,7 @@ def test_trunk_rows_are_pan_2025_by_hand():
     at 89° of flexion), anchored at neutral: S = that / exp(−½ (1.5506 / 1.14543)²). Directions in
     OpenSim signs, checked on the model's own kinematics: +lumbar_bending bends to the right,
     +lumbar_rotation turns the chest to the left."""
-    from fatigue_dhm_ros.core.human import build_human
+    from fatigue_dhm_ros.core.model.human import build_human
     h = build_human(P50[1], P50[0], "male")
     q0 = h.standing_configuration()
     head = h.frame_position(h.standing_configuration({"lumbar_bending": 0.3}), "head") - h.frame_position(q0, "head")

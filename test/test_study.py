@@ -1,4 +1,4 @@
-"""Population studies (core/study.py, tools/study.py) on a local Ray with 2 workers.
+"""Population studies (fatigue_dhm_ros/study/runner.py, tools/study.py) on a local Ray with 2 workers.
 
 One Ray session for the module (its start-up takes seconds); runs of 0.5 s of sim.
 """
@@ -9,8 +9,8 @@ from types import SimpleNamespace
 import numpy as np
 import pytest
 
-from fatigue_dhm_ros.core.params import dump_params
-from fatigue_dhm_ros.core.study import (
+from fatigue_dhm_ros.core.config.params import dump_params
+from fatigue_dhm_ros.study.runner import (
     RESULT_FILE,
     StudyError,
     compact_from_steps,
@@ -92,8 +92,8 @@ def test_failing_runs_are_recorded_and_the_study_goes_on(finished):
 @pytest.mark.slow   # a Ray study
 def test_each_run_equals_simulate_of_its_parameters(finished, tmp_path):
     """The study's compact result = the same computation on the bag `simulate` records."""
-    from fatigue_dhm_ros.core.analysis import human_from_params
-    from fatigue_dhm_ros.core.rundata import load_run
+    from fatigue_dhm_ros.core.analysis.indicators import human_from_params
+    from fatigue_dhm_ros.core.bagio.rundata import load_run
     from fatigue_dhm_ros.tools.simulate import simulate
 
     study, out, summary = finished

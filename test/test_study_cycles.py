@@ -1,7 +1,7 @@
-"""Cycle envelopes of a task study (core/cycle_envelopes.py) on config/study_reaching_small.yaml.
+"""Cycle envelopes of a task study (core/analysis/cycle_envelopes.py) on config/study_reaching_small.yaml.
 
 The four runs (12 s of the pointing task each) are simulated in this process, as a Ray
-worker would (core/study.py execute_run), then summarised by tools/study.py.
+worker would (fatigue_dhm_ros/study/runner.py execute_run), then summarised by tools/study.py.
 """
 import json
 import textwrap
@@ -9,8 +9,8 @@ import textwrap
 import numpy as np
 import pytest
 
-from fatigue_dhm_ros.core import names
-from fatigue_dhm_ros.core.study import CONFIG_DIR, StudyError, execute_run, load_signals, load_study
+from fatigue_dhm_ros.core.model import names
+from fatigue_dhm_ros.study.runner import CONFIG_DIR, StudyError, execute_run, load_signals, load_study
 
 
 @pytest.fixture(scope="module")
@@ -30,7 +30,7 @@ def test_cycle_envelopes_are_percentiles_of_the_runs_cycle_means(study_dir):
     """At 0 %, 50 % and 100 % of a cycle the normalised samples fall on stored samples: the
     envelope there equals the percentile over runs of the mean over cycles 1-2 (early) and
     3-4 (late) of the samples looked up by time (cycle c spans [c T, (c + 1) T), T the cycle)."""
-    from fatigue_dhm_ros.core.task_analysis import task_spec_from_params
+    from fatigue_dhm_ros.core.analysis.task_analysis import task_spec_from_params
 
     study, out, summary = study_dir
     cycle_s = task_spec_from_params(study.base).cycle_duration      # fuller_reaching: 1 s + 1 s
@@ -65,7 +65,7 @@ def test_cycle_envelopes_are_percentiles_of_the_runs_cycle_means(study_dir):
 
 @pytest.mark.slow   # a Ray study
 def test_task_study_writes_cycle_arrays_and_plots(study_dir):
-    from fatigue_dhm_ros.core.cycle_envelopes import cycle_envelopes
+    from fatigue_dhm_ros.core.analysis.cycle_envelopes import cycle_envelopes
     from fatigue_dhm_ros.tools.study_plots import plot_study
 
     study, out, summary = study_dir

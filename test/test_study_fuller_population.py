@@ -1,6 +1,6 @@
 """config/study_fuller_population.yaml: the Fuller task across a population (issue 21, deliverable 1).
 
-Loaded and expanded by the study loader only (core/study.py ``load_study``); no simulation.
+Loaded and expanded by the study loader only (fatigue_dhm_ros/study/runner.py ``load_study``); no simulation.
 """
 
 from __future__ import annotations
@@ -9,9 +9,9 @@ import math
 
 import pytest
 
-from fatigue_dhm_ros.core.fatigue import DEFAULT_GROUPS, FatigueConfig, FatigueModel
-from fatigue_dhm_ros.core.scenario import Scenario
-from fatigue_dhm_ros.core.study import CONFIG_DIR, load_study
+from fatigue_dhm_ros.core.model.fatigue import DEFAULT_GROUPS, FatigueConfig, FatigueModel
+from fatigue_dhm_ros.core.runtime.scenario import Scenario
+from fatigue_dhm_ros.study.runner import CONFIG_DIR, load_study
 
 STUDY = CONFIG_DIR / "study_fuller_population.yaml"
 

@@ -1,4 +1,4 @@
-"""A study's outcome (core/study_outcome.py, tools/study.py, tools/capable.py): times to stop,
+"""A study's outcome (fatigue_dhm_ros/study/outcome.py, tools/study.py, tools/capable.py): times to stop,
 percent capable, compensations and operators.csv, on a short task study whose runs stop at
 different times (two sampled operators × a grid of the stop tolerance: 1 mm stops every run
 after its first three cycles, 0.5 m none within the 12 s), simulated in this process."""
@@ -10,8 +10,8 @@ import sys
 import numpy as np
 import pytest
 
-from fatigue_dhm_ros.core import names
-from fatigue_dhm_ros.core.study import CONFIG_DIR, execute_run, load_signals, load_study
+from fatigue_dhm_ros.core.model import names
+from fatigue_dhm_ros.study.runner import CONFIG_DIR, execute_run, load_signals, load_study
 
 CLI = [sys.executable, "-m", "fatigue_dhm_ros.cli"]
 STUDY = f"""/**:

@@ -2,8 +2,8 @@
 import numpy as np
 import pytest
 
-from fatigue_dhm_ros.core.analysis import AnalysisError
-from fatigue_dhm_ros.core.task_analysis import (
+from fatigue_dhm_ros.core.analysis.indicators import AnalysisError
+from fatigue_dhm_ros.core.analysis.task_analysis import (
     block_tubes,
     early_late_cycles,
     matched_phase_sd,
@@ -11,7 +11,7 @@ from fatigue_dhm_ros.core.task_analysis import (
     segment_cycles,
     task_state_from_params,
 )
-from fatigue_dhm_ros.core.task_plan import parse_task
+from fatigue_dhm_ros.core.control.task_plan import parse_task
 from fatigue_dhm_ros.tools.simulate import simulate
 
 DT = 0.01
@@ -68,8 +68,8 @@ def test_normalisation_and_tubes():
 def test_segmentation_from_a_synthetic_bag(tmp_path):
     """/dhm/task_state written to a bag as physics publishes it, read back and cut into cycles."""
     from fatigue_dhm_ros import messages
-    from fatigue_dhm_ros.core.bag import BagWriter
-    from fatigue_dhm_ros.core.task_analysis import read_task_state
+    from fatigue_dhm_ros.core.analysis.task_analysis import read_task_state
+    from fatigue_dhm_ros.core.bagio.bag import BagWriter
 
     spec = spec_of()
     steps = np.arange(0, 330)

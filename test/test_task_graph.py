@@ -9,9 +9,9 @@ import numpy as np
 from conftest import check_contract, launch_overridden
 
 from fatigue_dhm_ros import messages
-from fatigue_dhm_ros.core.bag import open_bag
-from fatigue_dhm_ros.core.loop import Loop
-from fatigue_dhm_ros.core.scenario import Scenario
+from fatigue_dhm_ros.core.bagio.bag import open_bag
+from fatigue_dhm_ros.core.runtime.loop import Loop
+from fatigue_dhm_ros.core.runtime.scenario import Scenario
 
 ROOT = Path(__file__).resolve().parents[1]
 FULLER = ROOT / "config" / "fuller_reaching.yaml"

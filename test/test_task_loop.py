@@ -4,8 +4,8 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from fatigue_dhm_ros.core.loop import Loop
-from fatigue_dhm_ros.core.scenario import Scenario
+from fatigue_dhm_ros.core.runtime.loop import Loop
+from fatigue_dhm_ros.core.runtime.scenario import Scenario
 
 ROOT = Path(__file__).resolve().parents[1]
 FULLER = ROOT / "config" / "fuller_reaching.yaml"
@@ -60,8 +60,8 @@ def test_the_elbow_stays_at_shoulder_height_without_fatigue(fuller_unfatigued):
     assert not err[:, :2].any()                        # a height task: x, y errors are 0
     assert np.abs(err[:, 2]).max() < 0.01
     # independent of the task's own error: the elbow's height from the model's kinematics
-    from fatigue_dhm_ros.core.analysis import pinocchio_configuration
-    from fatigue_dhm_ros.core.landmarks import landmarks
+    from fatigue_dhm_ros.core.analysis.indicators import pinocchio_configuration
+    from fatigue_dhm_ros.core.model.landmarks import landmarks
 
     human = sc.human
     shoulder_z = landmarks(human).point("shoulder_r")[2]

@@ -9,15 +9,15 @@ import pinocchio as pin
 import pytest
 
 from fatigue_dhm_ros.cli import main as cli_main
-from fatigue_dhm_ros.core.anthropometry import DE_LEVA_STATURE_MM, de_leva_table
-from fatigue_dhm_ros.core.config_tree import ScenarioConfig
-from fatigue_dhm_ros.core.human import build_human
-from fatigue_dhm_ros.core.landmarks import POINTS, landmarks
-from fatigue_dhm_ros.core.min_jerk import min_jerk, min_jerk_rotation, min_jerk_scale
-from fatigue_dhm_ros.core.params import ParameterError, load_params
-from fatigue_dhm_ros.core.perturbation import PerturbationSchedule
-from fatigue_dhm_ros.core.scenario import Scenario
-from fatigue_dhm_ros.core.task_plan import parse_task
+from fatigue_dhm_ros.core.config.params import ParameterError, load_params
+from fatigue_dhm_ros.core.control.min_jerk import min_jerk, min_jerk_rotation, min_jerk_scale
+from fatigue_dhm_ros.core.control.task_plan import parse_task
+from fatigue_dhm_ros.core.model.anthropometry import DE_LEVA_STATURE_MM, de_leva_table
+from fatigue_dhm_ros.core.model.human import build_human
+from fatigue_dhm_ros.core.model.landmarks import POINTS, landmarks
+from fatigue_dhm_ros.core.runtime.config_tree import ScenarioConfig
+from fatigue_dhm_ros.core.runtime.scenario import Scenario
+from fatigue_dhm_ros.core.simulation.perturbation import PerturbationSchedule
 
 ROOT = Path(__file__).resolve().parents[1]
 FULLER = ROOT / "config" / "fuller_reaching.yaml"
@@ -240,7 +240,7 @@ def test_every_bad_task_class_exits_2_before_anything_runs(tmp_path, command, ca
 def test_runner_references_follow_the_minimum_jerk_path_and_hold(human):
     """References from where the frame is at the phase start to the target (position and
     orientation), then held by a phase that does not name the frame."""
-    from fatigue_dhm_ros.core.task_plan import TaskPlan, TaskRunner
+    from fatigue_dhm_ros.core.control.task_plan import TaskPlan, TaskRunner
 
     flat = {"task.phases": ["go", "stay"], "task.go.duration": 1.0, "task.stay.duration": 0.5,
             "task.go.hand_r.origin": "shoulder_r", "task.go.hand_r.scaled_offset": [0.5, 0.0, 0.0],
@@ -263,7 +263,7 @@ def test_runner_references_follow_the_minimum_jerk_path_and_hold(human):
 def test_the_com_offset_is_relative_to_this_operators_standing_com():
     """controller.tasks.com.offset: the CoM target is the operator's own CoM in the initial
     posture (the `com` landmark when standing) plus the offset, for any stature."""
-    from fatigue_dhm_ros.core.controller import LQPController
+    from fatigue_dhm_ros.core.control import LQPController
 
     for stature, mass in ((1.75, 75.0), (1.55, 52.0)):
         h = build_human(stature, mass, "male")

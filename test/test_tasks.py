@@ -1,14 +1,14 @@
-"""Tasks compute their own cost rows (core/controller/tasks.py), checked against pinocchio's
+"""Tasks compute their own cost rows (core/control/tasks.py), checked against pinocchio's
 frame velocity and acceleration directly; the moving reference of a frame task (#11); a
 task class registered by name is what ``controller.tasks.<name>.type`` builds."""
 import numpy as np
 import pinocchio as pin
 import pytest
 
-from fatigue_dhm_ros.core.controller import FrameAxesTask, FramePositionTask, KinematicState, LQPController
-from fatigue_dhm_ros.core.controller.tasks import TASK_TYPES, register_task
-from fatigue_dhm_ros.core.human import build_human
-from fatigue_dhm_ros.core.params import ParameterError
+from fatigue_dhm_ros.core.config.params import ParameterError
+from fatigue_dhm_ros.core.control import FrameAxesTask, FramePositionTask, KinematicState, LQPController
+from fatigue_dhm_ros.core.control.tasks import TASK_TYPES, register_task
+from fatigue_dhm_ros.core.model.human import build_human
 
 
 @pytest.fixture(scope="module")
@@ -85,7 +85,7 @@ def test_the_rotation_check_decides_as_numpy_allclose():
     test it replaces, np.allclose(R Rᵀ, I, atol=1e-9), on rotations, rotations perturbed
     around both tolerances (1e-9 off the diagonal, 1e-5 + 1e-9 on it), scaled matrices,
     reflections, NaN and other shapes."""
-    from fatigue_dhm_ros.core.controller.tasks import _is_rotation
+    from fatigue_dhm_ros.core.control.tasks import _is_rotation
 
     rng = np.random.default_rng(3)
     cases = [np.eye(3), -np.eye(3), 2.0 * np.eye(3), np.full((3, 3), np.nan), np.eye(4), np.eye(3)[:2]]

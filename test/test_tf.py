@@ -12,9 +12,9 @@ import numpy as np
 import pinocchio as pin
 import pytest
 
-from fatigue_dhm_ros.core import names
-from fatigue_dhm_ros.core.human import SEGMENT_DENSITY, build_human
-from fatigue_dhm_ros.core.tf import TfTree
+from fatigue_dhm_ros.core.model import names
+from fatigue_dhm_ros.core.model.human import SEGMENT_DENSITY, build_human
+from fatigue_dhm_ros.core.viz.tf import TfTree
 
 VENV_BIN = Path(sys.executable).parent
 

@@ -57,7 +57,7 @@ def test_topic_without_publisher_times_out_naming_it(ros_domain_id):
 def test_echo_reports_contract_violation(tmp_path, ros_domain_id):
     import numpy as np
 
-    from fatigue_dhm_ros.core.bag import BagWriter
+    from fatigue_dhm_ros.core.bagio.bag import BagWriter
 
     bag = tmp_path / "bad"
     gamma = np.full((36, 2), 10.0)
@@ -91,7 +91,7 @@ def test_push_applies_a_wrench_input_to_a_waiting_physics_node(ros_domain_id):
     from rclpy.parameter import Parameter
     from test_nodes import CONFIG
 
-    from fatigue_dhm_ros.core.params import load_params
+    from fatigue_dhm_ros.core.config.params import load_params
     from fatigue_dhm_ros.nodes.physics_node import PhysicsNode
 
     ctx = rclpy.Context()

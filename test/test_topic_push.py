@@ -15,7 +15,7 @@ from std_msgs.msg import String
 from test_run_checks import CONFIG
 
 from fatigue_dhm_ros import messages
-from fatigue_dhm_ros.core.params import load_params
+from fatigue_dhm_ros.core.config.params import load_params
 from fatigue_dhm_ros.nodes.physics_node import PhysicsNode
 
 DEADLINE = 90.0  # s: a guard against hangs, never a measured duration

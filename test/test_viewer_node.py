@@ -24,8 +24,8 @@ from std_msgs.msg import String
 from visualization_msgs.msg import MarkerArray
 
 from fatigue_dhm_ros import messages
-from fatigue_dhm_ros.core.bag import open_bag
-from fatigue_dhm_ros.core.params import dump_params, load_params
+from fatigue_dhm_ros.core.bagio.bag import open_bag
+from fatigue_dhm_ros.core.config.params import dump_params, load_params
 from fatigue_dhm_ros.messages.contract import MARKER_ARRAY_TYPE, STRING_TYPE, TF_TYPE
 from fatigue_dhm_ros.messages.scene import viewer_stamp_ns
 from fatigue_dhm_ros.tools.simulate import simulate

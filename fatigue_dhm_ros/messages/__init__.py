@@ -14,8 +14,8 @@ Every name is importable from ``fatigue_dhm_ros.messages``. Text formatting for 
 echo`` is a tool's concern, in ``tools/message_text.py``: this package imports nothing above it.
 """
 
-from .columns import ArrayColumns, JointStateColumns, decode_columns
-from .contract import (
+from fatigue_dhm_ros.messages.columns import ArrayColumns, JointStateColumns, decode_columns
+from fatigue_dhm_ros.messages.contract import (
     ARRAY_TYPE,
     BASE_STATE,
     CLOCK,
@@ -55,7 +55,7 @@ from .contract import (
     step_topics,
     time_to_ns,
 )
-from .ros import (
+from fatigue_dhm_ros.messages.ros import (
     array_layout,
     cdr_length,
     encode_array,
@@ -66,7 +66,7 @@ from .ros import (
     serialize,
     step_messages,
 )
-from .validation import (
+from fatigue_dhm_ros.messages.validation import (
     COMPARTMENT_TOLERANCE,
     JointStateData,
     MessageError,
@@ -81,7 +81,15 @@ from .validation import (
     decode_wrench_input,
     step_of,
 )
-from .wire import cdr_array, cdr_clock, cdr_joint_state, decode_cdr, record_step, stamp_ns_of_cdr, step_cdr
+from fatigue_dhm_ros.messages.wire import (
+    cdr_array,
+    cdr_clock,
+    cdr_joint_state,
+    decode_cdr,
+    record_step,
+    stamp_ns_of_cdr,
+    step_cdr,
+)
 
 __all__ = [
     "ARRAY_TYPE", "BASE_STATE", "CLOCK", "CLOCK_TYPE", "COMPARTMENT_TOLERANCE", "CONTACT_WRENCHES", "DATA_OFFSET",

@@ -30,8 +30,8 @@ from typing import Sequence
 
 import numpy as np
 
-from ..core.names import COORDINATES
-from .contract import (
+from fatigue_dhm_ros.core.model.names import COORDINATES
+from fatigue_dhm_ros.messages.contract import (
     ARRAY_TYPE,
     DATA_OFFSET,
     FATIGUE_STATE,
@@ -40,8 +40,21 @@ from .contract import (
     NONNEGATIVE,
     SPECS,
 )
-from .validation import COMPARTMENT_TOLERANCE, JointStateData, MessageError, decode, decode_array
-from .wire import CdrTemplate, _deserialize, array_template, decode_cdr, endian_of, joint_state_template
+from fatigue_dhm_ros.messages.validation import (
+    COMPARTMENT_TOLERANCE,
+    JointStateData,
+    MessageError,
+    decode,
+    decode_array,
+)
+from fatigue_dhm_ros.messages.wire import (
+    CdrTemplate,
+    _deserialize,
+    array_template,
+    decode_cdr,
+    endian_of,
+    joint_state_template,
+)
 
 
 @dataclass

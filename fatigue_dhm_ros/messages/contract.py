@@ -17,8 +17,14 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-from ..core import names
-from ..core.namespace import NAMESPACE, contract_name, frame_prefix, in_namespace, relative_name  # noqa: F401
+from fatigue_dhm_ros.core.config.namespace import (
+    NAMESPACE,  # noqa: F401
+    contract_name,  # noqa: F401
+    frame_prefix,  # noqa: F401
+    in_namespace,  # noqa: F401
+    relative_name,  # noqa: F401
+)
+from fatigue_dhm_ros.core.model import names
 
 CLOCK = "/clock"
 JOINT_STATES = "/dhm/joint_states"
@@ -94,7 +100,7 @@ SPECS: dict[str, TopicSpec] = {s.topic: s for s in (
     TopicSpec(TASK_ERRORS, ARRAY_TYPE, ("task", "field"), (None, names.TASK_FIELDS), "task_errors"),
     # optional topics (docs/reference/contract.md): published and recorded where the run has them
     TopicSpec(TASK_STATE, ARRAY_TYPE, ("field",), (names.TASK_STATE_FIELDS,), "task_state", optional=True),
-    # with fatigue.exertion.enabled or task.stop.criterion exertion (core/exertion.py): the
+    # with fatigue.exertion.enabled or task.stop.criterion exertion (core/model/exertion.py): the
     # Borg CR-10 proxy, and MA, MR, MF of each 3CC unit (unit names: the bag metadata 'unit')
     TopicSpec(EXERTION, ARRAY_TYPE, ("field",), (names.EXERTION_FIELDS,), "exertion", optional=True),
     TopicSpec(FATIGUE_UNITS, ARRAY_TYPE, ("unit", "compartment"), (None, names.COMPARTMENTS), "fatigue_units",

@@ -13,9 +13,11 @@ from typing import Any, Sequence
 
 import numpy as np
 
-from ..core.names import COORDINATES
-from .contract import DATA_OFFSET, JOINT_STATE_FIELDS, row_major, sec_nsec, step_topics
-from .validation import MessageError, array_layout_check, array_spec
+from fatigue_dhm_ros.core.model.names import COORDINATES
+from fatigue_dhm_ros.messages.contract import DATA_OFFSET, JOINT_STATE_FIELDS, row_major, sec_nsec, step_topics
+from fatigue_dhm_ros.messages.validation import MessageError, array_layout_check, array_spec
+
+from .types import typestore
 
 
 def _stamp(t: float):
@@ -128,7 +130,6 @@ def cdr_length(msgtype: str, raw: bytes | memoryview) -> int:
     """
     from rosbags.serde import SerdeError
 
-    from fatigue_dhm_ros.messages.types import typestore
 
     ts = typestore()
     raw = bytes(raw)

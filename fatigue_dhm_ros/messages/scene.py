@@ -16,11 +16,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from fatigue_dhm_ros.messages.types import typestore
-
-from ..core.names import SIDES
-from ..core.scene import SceneFrame
-from .contract import (
+from fatigue_dhm_ros.core.model.names import SIDES
+from fatigue_dhm_ros.core.viz.scene import SceneFrame
+from fatigue_dhm_ros.messages.contract import (
     EXTERNAL_WRENCH_OF,
     FOOT_WRENCH,
     MARKER_ARRAY_TYPE,
@@ -31,8 +29,13 @@ from .contract import (
     WRENCH_STAMPED_TYPE,
     in_namespace,
 )
-from .contract import MARKERS as MARKERS_TOPIC
-from .contract import TF as TF_TOPIC
+from fatigue_dhm_ros.messages.contract import MARKERS as MARKERS_TOPIC
+from fatigue_dhm_ros.messages.contract import TF as TF_TOPIC
+from fatigue_dhm_ros.messages.types import typestore
+
+from ..core.viz.scene import Scene
+from .types import latched_qos
+from .wire import decode_cdr
 
 STRING, TF, MARKERS, WRENCH = STRING_TYPE, TF_TYPE, MARKER_ARRAY_TYPE, WRENCH_STAMPED_TYPE
 FORCE_ARROW_M_PER_N = 0.005      # external force arrows: 5 mm per N (15 N -> 7.5 cm)
@@ -244,7 +247,6 @@ class SceneWriter:
     ``viz.decimation``-th step, nothing when ``viz.enabled`` is false)."""
 
     def __init__(self, scenario, task_names, bodies, namespace: str = "dhm", prefix: str = ""):
-        from ..core.scene import Scene
 
         self.config = scenario.config.viz
         self.topics = SceneTopics(namespace)
@@ -316,7 +318,6 @@ class SceneWriter:
 
     def register(self, writer) -> None:
         """Offer the once-published topics transient local in ``writer`` (a BagWriter)."""
-        from fatigue_dhm_ros.messages.types import latched_qos
 
         for topic, msgtype in self.latched_topics.items():
             writer.add_topic(topic, msgtype, latched_qos())
@@ -362,7 +363,6 @@ class StepAssembler:
         task_errors) when ``raw`` completes one, else None."""
         from types import SimpleNamespace
 
-        from .wire import decode_cdr
 
         field = self._field.get(topic)
         k = int(round(t_ns / self.dt_ns))

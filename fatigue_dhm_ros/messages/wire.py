@@ -26,8 +26,8 @@ from typing import Sequence
 
 import numpy as np
 
-from ..core.names import COORDINATES
-from .contract import (
+from fatigue_dhm_ros.core.model.names import COORDINATES
+from fatigue_dhm_ros.messages.contract import (
     ARRAY_TYPE,
     CLOCK_TYPE,
     DATA_OFFSET,
@@ -41,8 +41,8 @@ from .contract import (
     step_topics,
     time_to_ns,
 )
-from .ros import joint_values, stamped_data
-from .validation import (
+from fatigue_dhm_ros.messages.ros import joint_values, stamped_data
+from fatigue_dhm_ros.messages.validation import (
     JointStateData,
     MessageError,
     array_layout_check,
@@ -54,6 +54,8 @@ from .validation import (
     expected_shape,
     seconds_of,
 )
+
+from .types import typestore
 
 LITTLE, BIG = "<", ">"
 
@@ -312,7 +314,6 @@ def _deserialize(topic: str, raw: bytes):
     """The reference path: rosbags' typestore deserializer (MessageError for any bytes it rejects)."""
     from rosbags.serde import SerdeError
 
-    from fatigue_dhm_ros.messages.types import typestore
 
     msgtype = SPECS[topic].msgtype
     try:

@@ -3,7 +3,7 @@ step, validation, the ready handshake, timeouts, executors and ``main``.
 
 Parameters: every node reads what the params file (``--ros-args --params-file``, sections
 ``/**`` and ``<node_name>``) and ``-p`` give it as the same flat dotted keys as the library
-(core/params.py readers), so a bad file fails at start with a ParameterError naming the key,
+(core/config/params.py readers), so a bad file fails at start with a ParameterError naming the key,
 then declares every key its readers read, read only, with a descriptor (nodes/declared.py).
 Node-graph keys (prefix ``launch``):
 
@@ -68,15 +68,15 @@ from rclpy.signals import SignalHandlerOptions
 from rclpy.task import Future
 from std_msgs.msg import String
 
-from .. import messages
-from ..core.config_tree import ScenarioConfig
-from ..core.exertion import exertion_on
-from ..core.params import RecordingParams
-from ..errors import FatigueDHMError, RunError
-from ..messages.bundle import BUNDLE_TYPE, unpack_bundle
-from ..messages.contract import NAMESPACE, frame_prefix, relative_name
-from ..node_list import LAUNCHER_PID_ENV, RECORDER, STAGE_NODES, VIEWER
-from .declared import AUTO_PARAMS, declare_read
+from fatigue_dhm_ros import messages
+from fatigue_dhm_ros.core.config.params import RecordingParams
+from fatigue_dhm_ros.core.model.exertion import exertion_on
+from fatigue_dhm_ros.core.runtime.config_tree import ScenarioConfig
+from fatigue_dhm_ros.errors import FatigueDHMError, RunError
+from fatigue_dhm_ros.messages.bundle import BUNDLE_TYPE, unpack_bundle
+from fatigue_dhm_ros.messages.contract import NAMESPACE, frame_prefix, relative_name
+from fatigue_dhm_ros.node_list import LAUNCHER_PID_ENV, RECORDER, STAGE_NODES, VIEWER
+from fatigue_dhm_ros.nodes.declared import AUTO_PARAMS, declare_read
 
 READY = "/dhm/ready"
 READY_QOS = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE,
@@ -147,7 +147,7 @@ EXERTION_GRAPH: dict[str, tuple[tuple[str, ...], tuple[str, ...]]] = {
     "fatigue_node": ((), (messages.EXERTION, messages.FATIGUE_UNITS)),
     RECORDER: ((messages.EXERTION, messages.FATIGUE_UNITS), ()),
 }
-"""The optional topics of a run with the exertion proxy (core/exertion.py ``exertion_on``);
+"""The optional topics of a run with the exertion proxy (core/model/exertion.py ``exertion_on``);
 with ``task.stop.criterion: exertion`` physics also waits for /dhm/exertion of each step."""
 
 RUN_END = "/dhm/run_end"
@@ -161,7 +161,7 @@ ADAPTATION_GRAPH: dict[str, tuple[tuple[str, ...], tuple[str, ...]]] = {
 }
 """With posture adaptation (``controller.adaptation.model`` other than none) the dummy
 controller reads τ_max(f) too: that of step k − 1 enters its step k (the posture reference
-of step k, core/stages.py StepController; nodes/controller_node.py)."""
+of step k, core/runtime/stages.py StepController; nodes/controller_node.py)."""
 def topic_type(topic: str) -> str:
     """The message type of a contract, feed or bundle topic."""
     if topic in BUNDLED:
@@ -241,7 +241,7 @@ def expected_nodes(record: bool, viewer: bool = False) -> set[str]:
 
 def override_values(node: Node) -> dict[str, Any]:
     """The parameters the params file / ``-p`` / ``parameter_overrides`` gave the node, as the
-    flat dict of core/params.py (arrays as lists, a PARAMETER_NOT_SET value — YAML ``[]`` or
+    flat dict of core/config/params.py (arrays as lists, a PARAMETER_NOT_SET value — YAML ``[]`` or
     ``~`` — as [], the empty list the library's ``load_params`` sees).
 
     rclpy (Jazzy) has no public reader of the overrides, hence the one private attribute read
@@ -287,7 +287,7 @@ class LoopNode(Node, metaclass=_DeclaredAfterInit):
         # topics are created relative (/dhm/x -> 'x'): resolved in the node's namespace, 'dhm'
         # unless given or remapped (-r __ns:=/subject1), so the contract names are the defaults
         super().__init__(node_name or self.ROLE, namespace=namespace, **kwargs)
-        # the configuration tree, read once (core/config_tree.py); its readers (and any of the
+        # the configuration tree, read once (core/runtime/config_tree.py); its readers (and any of the
         # subclass's) record what they read: declared after __init__
         self.flat = RecordingParams(override_values(self))
         self.config = ScenarioConfig.from_params(self.flat)

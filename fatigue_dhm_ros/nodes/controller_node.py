@@ -2,7 +2,7 @@
 optional bounds input /dhm/fatigued_max_torque k) -> its torques of step k.
 
 One class serves both roles of the graph (nodes/base.py GRAPH), each with one
-StepController (core/stages.py), the loop's: without the bounds input it is the dummy
+StepController (core/runtime/stages.py), the loop's: without the bounds input it is the dummy
 controller (build, nominal solve -> /dhm/desired_torque), with it the constrained controller
 (build, nominal solve, bounded solve under τ_max(f) -> /dhm/torque_command +
 /dhm/task_errors; its ready message carries the task and body orders, which the recorder
@@ -23,10 +23,10 @@ constrained node's, which remembers τ_max(f) of its own last bounded solve.
 
 from __future__ import annotations
 
-from .. import messages
-from ..core.scenario import Scenario
-from ..core.stages import StepController
-from .base import LoopNode
+from fatigue_dhm_ros import messages
+from fatigue_dhm_ros.core.runtime.scenario import Scenario
+from fatigue_dhm_ros.core.runtime.stages import StepController
+from fatigue_dhm_ros.nodes.base import LoopNode
 
 STATE_INPUTS = (messages.JOINT_STATES, messages.BASE_STATE, messages.EXTERNAL_WRENCH)
 BOUNDS_INPUT = messages.FATIGUED_MAX_TORQUE

@@ -1,6 +1,6 @@
 """The declared ROS parameters of a loop node, derived from the configuration tree.
 
-A node's parameters are the keys its configuration tree (core/config_tree.py, built once from
+A node's parameters are the keys its configuration tree (core/runtime/config_tree.py, built once from
 the node's flat parameters, a :class:`~..core.params.RecordingParams`) read: each with the value
 in effect (the file's or ``-p``'s, else the reader's default) and a ParameterDescriptor built
 from the key's documented ReadKey (config_tree ``documented``): the kind, unit, default, range
@@ -16,10 +16,10 @@ from typing import Any
 
 from rcl_interfaces.msg import FloatingPointRange, IntegerRange, ParameterDescriptor
 
-from ..core.config_tree import documented as documented_read
-from ..core.param_docs import DIMENSIONLESS
-from ..core.param_reference import KIND_TEXT
-from ..core.params import ReadKey, RecordingParams
+from fatigue_dhm_ros.core.config.param_docs import DIMENSIONLESS
+from fatigue_dhm_ros.core.config.params import ReadKey, RecordingParams
+from fatigue_dhm_ros.core.runtime.config_tree import documented as documented_read
+from fatigue_dhm_ros.core.runtime.param_reference import KIND_TEXT
 
 AUTO_PARAMS = ("use_sim_time", "start_type_description_service")
 """Parameters rclpy declares itself."""
@@ -41,7 +41,7 @@ def effective_value(read: ReadKey, flat: RecordingParams) -> Any:
 
 
 def documented(read: ReadKey) -> tuple[str, str]:
-    """(description, unit) of a key: what its reader said, else core/param_docs.py's table."""
+    """(description, unit) of a key: what its reader said, else core/config/param_docs.py's table."""
     read = documented_read(read)
     return read.description, read.unit
 

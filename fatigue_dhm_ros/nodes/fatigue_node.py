@@ -1,6 +1,6 @@
-"""Fatigue node (3CC-r units of muscle groups, core/fatigue.py): desired_torque k + max_torque k ->
+"""Fatigue node (3CC-r units of muscle groups, core/model/fatigue.py): desired_torque k + max_torque k ->
 /dhm/fatigue_state k (MA, MR, MF of each direction's unit) + /dhm/fatigued_max_torque k
-(τ_max(f) = Γ_max (1 − MF)); with the exertion proxy on (core/exertion.py) also /dhm/exertion k
+(τ_max(f) = Γ_max (1 − MF)); with the exertion proxy on (core/model/exertion.py) also /dhm/exertion k
 (Borg CR-10 proxy) and /dhm/fatigue_units k (MA, MR, MF of each unit; the unit names are in its
 ready message, so the recorder puts them into the bag metadata ``unit``)."""
 
@@ -8,10 +8,10 @@ from __future__ import annotations
 
 import sys
 
-from .. import messages
-from ..core.scenario import Scenario
-from ..core.stages import FatigueStage
-from .base import LoopNode, main_for
+from fatigue_dhm_ros import messages
+from fatigue_dhm_ros.core.runtime.scenario import Scenario
+from fatigue_dhm_ros.core.runtime.stages import FatigueStage
+from fatigue_dhm_ros.nodes.base import LoopNode, main_for
 
 
 class FatigueNode(LoopNode):

@@ -24,7 +24,7 @@ viewer node it computes all of them from the recorded state (the graphs the test
 
 Under a namespace the bag holds the resolved names (/NS/joint_states ...), TF frames prefixed
 ``NS/``, and the custom metadata ``namespace`` (absent in the default ``/dhm``) by which
-core/bag.py reads them back as the contract names.
+core/bagio/bag.py reads them back as the contract names.
 
 Parameters: ``recorder.path`` (bag directory to create), ``recorder.storage`` (mcap|sqlite3),
 ``recorder.compression`` (none|zstd|lz4: compressed mcap chunks; bench/bench_bag_write.py
@@ -39,15 +39,14 @@ from functools import partial
 
 from std_msgs.msg import String
 
-from fatigue_dhm_ros.core.bag import BagWriter
-from fatigue_dhm_ros.core.provenance import run_metadata
-
-from .. import messages
-from ..core.scenario import Scenario
-from ..messages.contract import NAMESPACE, relative_name
-from ..messages.scene import SceneWriter, StepAssembler, viewer_stamp_ns
-from ..messages.wire import cdr_clock_ns
-from .base import READY, READY_SUB_QOS, RUN_END, LoopNode, main_for, msg_class, ready_orders
+from fatigue_dhm_ros import messages
+from fatigue_dhm_ros.core.bagio.bag import BagWriter
+from fatigue_dhm_ros.core.runtime.provenance import run_metadata
+from fatigue_dhm_ros.core.runtime.scenario import Scenario
+from fatigue_dhm_ros.messages.contract import NAMESPACE, relative_name
+from fatigue_dhm_ros.messages.scene import SceneWriter, StepAssembler, viewer_stamp_ns
+from fatigue_dhm_ros.messages.wire import cdr_clock_ns
+from fatigue_dhm_ros.nodes.base import READY, READY_SUB_QOS, RUN_END, LoopNode, main_for, msg_class, ready_orders
 
 
 class RecorderNode(LoopNode):

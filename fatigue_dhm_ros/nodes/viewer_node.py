@@ -1,10 +1,10 @@
 """Viewer node: what RViz and Foxglove draw of the operator, live, off the lock-step loop.
 
 Reads the state (/dhm/joint_states, base_state, contact_wrenches, external_wrench) and
-/dhm/task_errors of every ``viz.decimation``-th step (core/scene.py ``VizConfig``) from their
+/dhm/task_errors of every ``viz.decimation``-th step (core/viz/scene.py ``VizConfig``) from their
 viewer feeds (nodes/base.py ``VIEWER_FEED``: physics and the constrained controller send those
 messages a second time there, so the other steps never reach this node), builds the scene of
-that state (core/scene.py, core/tf.py) and publishes, as CDR bytes (messages/scene.py templates,
+that state (core/viz/scene.py, core/viz/tf.py) and publishes, as CDR bytes (messages/scene.py templates,
 byte-equal to rosbags' serializer):
 
 - ``/robot_description`` (std_msgs/String, transient local) once, at start;
@@ -35,12 +35,12 @@ from types import SimpleNamespace
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
 from std_msgs.msg import String
 
-from .. import messages
-from ..core.scenario import Scenario
-from ..messages.contract import TF_TYPE, relative_name
-from ..messages.scene import SceneWriter
-from ..node_list import VIEWER
-from .base import LoopNode, main_for, msg_class
+from fatigue_dhm_ros import messages
+from fatigue_dhm_ros.core.runtime.scenario import Scenario
+from fatigue_dhm_ros.messages.contract import TF_TYPE, relative_name
+from fatigue_dhm_ros.messages.scene import SceneWriter
+from fatigue_dhm_ros.node_list import VIEWER
+from fatigue_dhm_ros.nodes.base import LoopNode, main_for, msg_class
 
 LATCHED_QOS = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE, history=HistoryPolicy.KEEP_LAST,
                          durability=DurabilityPolicy.TRANSIENT_LOCAL)

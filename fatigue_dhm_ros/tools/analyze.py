@@ -53,7 +53,9 @@ from pathlib import Path
 
 import numpy as np
 
-from ..core import analysis, decimate, names
+from fatigue_dhm_ros.core.analysis import decimate
+from fatigue_dhm_ros.core.analysis import indicators as analysis
+from fatigue_dhm_ros.core.model import names
 
 FALLBACK_FATIGUED = ("arm_add_r",)
 """Plotted in the fatigue figures when no coordinate fatigued (the shoulder is the task's target)."""
@@ -223,14 +225,14 @@ def plot_trajectory(times, pts, name, path, written):
 def analyze(bag: str | Path, out: str | Path, window: float | None = None, kinematics: bool = True,
             mot: bool = False, min_bind_steps: int = 1) -> tuple[dict, list[Path]]:
     """Load ``bag``, write ``out/summary.json`` and the plots; return (summary, files written)."""
-    from ..core.rundata import load_run
+    from fatigue_dhm_ros.core.bagio.rundata import load_run
 
     return analyze_run(load_run(bag), out, window, kinematics, mot, min_bind_steps)
 
 
 def analyze_run(run, out: str | Path, window: float | None = None, kinematics: bool = True,
                 mot: bool = False, min_bind_steps: int = 1, plots: bool = True) -> tuple[dict, list[Path]]:
-    """:func:`analyze` of a loaded run (core/rundata.py); ``plots=False``: summary.json only."""
+    """:func:`analyze` of a loaded run (core/bagio/rundata.py); ``plots=False``: summary.json only."""
     if len(run) < 2:
         raise analysis.AnalysisError(f"bag {run.path}: {len(run)} complete step(s); need at least 2 to analyse")
     out = Path(out)
@@ -262,10 +264,10 @@ def analyze_run(run, out: str | Path, window: float | None = None, kinematics: b
             plot_trajectory(run.times, trajectories["com"], "CoM", out / "com.png", written)
         _ergonomics(run, window, summary, out, written, plots)
     if kinematics:
-        from .task_report import add_task
+        from fatigue_dhm_ros.tools.task_report import add_task
         add_task(run, out, written, summary, plots)
     if mot:
-        from ..core.opensim_mot import write_run_mot
+        from fatigue_dhm_ros.core.bagio.opensim_mot import write_run_mot
         written.append(write_run_mot(out / "run.mot", run))
     summary["files"] = [p.name for p in written]
     path = out / "summary.json"
@@ -275,9 +277,9 @@ def analyze_run(run, out: str | Path, window: float | None = None, kinematics: b
 
 
 def _ergonomics(run, window, summary, out: Path, written: list[Path], plots: bool = True) -> None:
-    """summary["ergonomics"] (core/ergonomics/assess.py) and its plots."""
-    from ..core.ergonomics.assess import assess_run, for_summary
-    from .ergonomics_plots import plot_assessment
+    """summary["ergonomics"] (core/analysis/ergonomics/assess.py) and its plots."""
+    from fatigue_dhm_ros.core.analysis.ergonomics.assess import assess_run, for_summary
+    from fatigue_dhm_ros.tools.ergonomics_plots import plot_assessment
 
     assessment = assess_run(run, window=window)
     if plots:
@@ -286,7 +288,7 @@ def _ergonomics(run, window, summary, out: Path, written: list[Path], plots: boo
 
 
 def run_analyze(args) -> int:
-    from ..errors import FileAccessError
+    from fatigue_dhm_ros.errors import FileAccessError
 
     try:
         summary, written = analyze(args.bag, args.out, args.window, not args.no_kinematics, args.mot,

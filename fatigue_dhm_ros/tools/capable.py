@@ -5,7 +5,7 @@
 
 The share of operators who can still do the task as prescribed at each moment (no stop
 criterion met; with an exertion signal, Borg CR-10 below 8): the Kaplan–Meier curve of the
-runs' times to stop, the runs that reached their end right-censored (core/capable.py),
+runs' times to stop, the runs that reached their end right-censored (core/analysis/capable.py),
 with percentile-bootstrap CIs over operators (``--resamples``, ``--seed``). ``--at
 SECONDS``: the share still capable then, and for a study with a grid the values of each
 gridded parameter at which 90 % are. The stops come from the runs' result.json (and
@@ -17,7 +17,7 @@ from __future__ import annotations
 import json
 from pathlib import Path
 
-from ..errors import UsageError
+from fatigue_dhm_ros.errors import UsageError
 
 
 def register(sub) -> None:
@@ -38,8 +38,8 @@ def study_stops(study_dir: Path):
     """(summary.json, the ok runs' OperatorStops) of a study directory (UsageError if it is not one)."""
     import numpy as np
 
-    from ..core.ergonomics.study import is_study
-    from ..core.study import read_result, run_stop
+    from fatigue_dhm_ros.study.ergonomics import is_study
+    from fatigue_dhm_ros.study.runner import read_result, run_stop
 
     if not is_study(study_dir):
         raise UsageError(f"{study_dir}: not a study directory (no summary.json of fatigue-dhm study)")
@@ -61,8 +61,14 @@ def study_stops(study_dir: Path):
 
 
 def capable_report(study_dir: Path, at: float | None = None, resamples: int | None = None, seed: int = 0) -> dict:
-    from ..core.capable import N_RESAMPLES, capable_summary, kaplan_meier, share_at, time_to_stop_stats
-    from ..core.study_outcome import grid_capable
+    from fatigue_dhm_ros.core.analysis.capable import (
+        N_RESAMPLES,
+        capable_summary,
+        kaplan_meier,
+        share_at,
+        time_to_stop_stats,
+    )
+    from fatigue_dhm_ros.study.outcome import grid_capable
 
     doc, stops = study_stops(study_dir)
     n = N_RESAMPLES if resamples is None else resamples

@@ -27,9 +27,9 @@ import math
 import sys
 from pathlib import Path
 
-from ..core import fatigue, names
-from ..core.params import load_params
-from ..errors import UsageError
+from fatigue_dhm_ros.core.config.params import load_params
+from fatigue_dhm_ros.core.model import fatigue, names
+from fatigue_dhm_ros.errors import UsageError
 
 
 def _group_params(joint: str, params_file: str | None) -> tuple[str, tuple]:
@@ -154,7 +154,7 @@ def register(subparsers) -> None:
 
 def main(argv=None) -> int:
     """Stand-alone entry (``python -m fatigue_dhm_ros.tools.endurance endurance ...``): the CLI's."""
-    from ..cli import main as cli_main
+    from fatigue_dhm_ros.cli import main as cli_main
 
     return cli_main(argv)
 

@@ -2,7 +2,7 @@
 ISO 11226's zones and maximum holding times too).
 
 Unnamed coordinates are 0 (standing, arms hanging); angles in degrees, OpenSim names and
-signs (core/names.py), each inside its range of motion (core/human.py ``ROM_DEG``, as for
+signs (core/model/names.py), each inside its range of motion (core/model/human.py ``ROM_DEG``, as for
 ``fatigue-dhm strength``). The operator is the default (male, 1.75 m, 75 kg) unless
 ``--preset`` says otherwise; orientations do not depend on it, the hand position relative to
 the shoulder (lower arm 'out to the side') slightly does.
@@ -14,13 +14,13 @@ import json
 
 import numpy as np
 
-from ..core import names
-from ..errors import UsageError
-from .coordinate_args import posture_values, preset_value
+from fatigue_dhm_ros.core.model import names
+from fatigue_dhm_ros.errors import UsageError
+from fatigue_dhm_ros.tools.coordinate_args import posture_values, preset_value
 
 
 def _settings(args):
-    from ..core.ergonomics.settings import ErgonomicsSettings
+    from fatigue_dhm_ros.core.analysis.ergonomics.settings import ErgonomicsSettings
 
     flat = {"ergonomics.coupling": args.coupling, "ergonomics.arm_supported": args.arm_supported,
             "ergonomics.static": "true" if args.static else "false",
@@ -32,11 +32,11 @@ def _settings(args):
 
 def score_posture(posture_deg: dict[str, float], load_kg: float = 0.0, settings=None, human=None) -> dict:
     """{"rula": {...}, "reba": {...}, "en1005": {...}, "angles_deg": {...}} of one posture."""
-    from ..core.ergonomics import assess, en1005, iso11226, reba, rula
-    from ..core.ergonomics import tables as tb
-    from ..core.ergonomics.mapping import body_angles, posture_coordinates
-    from ..core.ergonomics.settings import ErgonomicsSettings
-    from ..core.human import build_human
+    from fatigue_dhm_ros.core.analysis.ergonomics import assess, en1005, iso11226, reba, rula
+    from fatigue_dhm_ros.core.analysis.ergonomics import tables as tb
+    from fatigue_dhm_ros.core.analysis.ergonomics.mapping import body_angles, posture_coordinates
+    from fatigue_dhm_ros.core.analysis.ergonomics.settings import ErgonomicsSettings
+    from fatigue_dhm_ros.core.model.human import build_human
 
     cfg = settings or ErgonomicsSettings()
     human = human or build_human()
@@ -106,7 +106,7 @@ def format_text(res: dict) -> str:
 
 
 def run_ergonomics(args) -> int:
-    from ..core.human import HumanModel
+    from fatigue_dhm_ros.core.model.human import HumanModel
 
     posture = posture_values(args.posture or [])
     if not (np.isfinite(args.load_kg) and args.load_kg >= 0):

@@ -1,4 +1,4 @@
-"""Plots of an ergonomic assessment (core/ergonomics/assess.py), for analyze and the report."""
+"""Plots of an ergonomic assessment (core/analysis/ergonomics/assess.py), for analyze and the report."""
 
 from __future__ import annotations
 
@@ -6,8 +6,8 @@ from pathlib import Path
 
 import numpy as np
 
-from ..core import decimate
-from ..core.ergonomics import assess as ea
+from fatigue_dhm_ros.core.analysis import decimate
+from fatigue_dhm_ros.core.analysis.ergonomics import assess as ea
 
 PART_LABEL = ea.PART_NAMES
 

@@ -5,13 +5,13 @@
     fatigue-dhm simulate rerun.yaml --bag bags/rerun        # or: fatigue-dhm launch rerun.yaml ...
     fatigue-dhm params --describe config/reference.yaml     # key, type, value, default, unit, range, description
 
-``--describe`` lists the configuration tree of the file (core/config_tree.py: every key the
+``--describe`` lists the configuration tree of the file (core/runtime/config_tree.py: every key the
 nodes declare, and ``analyze``'s ``ergonomics.*``), so it shows what ``fatigue-dhm param list``
 shows on the running nodes, with the descriptions of their parameter descriptors. A file
 with a wrong key or value fails as ``simulate`` would, naming the key (exit 2).
 
 A bag of this version stores every parameter with its resolved default and the version
-and commit that made it (core/provenance.py). The file is written, then checked by this
+and commit that made it (core/runtime/provenance.py). The file is written, then checked by this
 version's readers: a parameter it no longer knows fails with exit 2, naming the key and
 both versions.
 """
@@ -20,8 +20,8 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from ..errors import UsageError
-from .output import write_output
+from fatigue_dhm_ros.errors import UsageError
+from fatigue_dhm_ros.tools.output import write_output
 
 
 def register(sub) -> None:
@@ -47,9 +47,9 @@ def run(args) -> int:
         return run_describe(args)
     if args.bag is None or args.output is None:
         raise UsageError("give a bag and -o FILE (or --describe [CONFIG])")
-    from ..core.bag import open_bag, params_from_metadata
-    from ..core.params import dump_params
-    from ..core.provenance import check_rerun, describe_software
+    from fatigue_dhm_ros.core.bagio.bag import open_bag, params_from_metadata
+    from fatigue_dhm_ros.core.config.params import dump_params
+    from fatigue_dhm_ros.core.runtime.provenance import check_rerun, describe_software
 
     with open_bag(args.bag, damaged_ok=True) as reader:   # the parameters only: a damaged chunk loses none
         flat = params_from_metadata(reader.metadata)
@@ -67,10 +67,10 @@ def run(args) -> int:
 
 
 def run_describe(args) -> int:
-    from ..core.config_tree import declarations
-    from ..core.param_reference import key_table
-    from ..core.params import load_params
-    from ..launch_defaults import default_config
+    from fatigue_dhm_ros.core.config.params import load_params
+    from fatigue_dhm_ros.core.runtime.config_tree import declarations
+    from fatigue_dhm_ros.core.runtime.param_reference import key_table
+    from fatigue_dhm_ros.launch_defaults import default_config
 
     config = Path(args.bag) if args.bag is not None else default_config()
     flat = load_params(config)

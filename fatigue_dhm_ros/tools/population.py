@@ -1,5 +1,5 @@
 """``fatigue-dhm population``: print a sample of operators (ANSUR II body size, strength and
-fatigability between subjects; core/population.py), to see and reuse a study's sample.
+fatigability between subjects; core/model/population.py), to see and reuse a study's sample.
 
     fatigue-dhm population --sex both --n 8 --seed 1 --json
 """
@@ -14,7 +14,7 @@ def register(sub) -> None:
     p = sub.add_parser("population", help="sample operators (ANSUR II stature and mass, strength, fatigability)",
                        description="Sample operators: per sex a bivariate normal on stature and log body "
                                    "mass with ANSUR II's means, SDs and correlation; a strength factor "
-                                   "and an endurance-time factor between subjects (core/population.py).")
+                                   "and an endurance-time factor between subjects (core/model/population.py).")
     p.add_argument("--sex", choices=("male", "female", "both"), default="both",
                    help="male, female or both (default): balanced, the sexes alternate (op000 male, op001 "
                         "female, ...), an odd --n has one man more; operator i is the same person as "
@@ -27,13 +27,13 @@ def register(sub) -> None:
                    help="between-subject CV of endurance time of the 3CC groups without one of their own")
     p.add_argument("--no-group-cvs", action="store_true",
                    help="one CV for every group (--strength-cv, --endurance-cv) instead of the per-group CVs "
-                        "of core/between_subject.py")
+                        "of core/model/between_subject.py")
     p.add_argument("--json", action="store_true", help="print JSON")
     p.set_defaults(func=run)
 
 
 def run(args) -> int:
-    from ..core.population import ENDURANCE_CV, STRENGTH_CV, sample
+    from fatigue_dhm_ros.core.model.population import ENDURANCE_CV, STRENGTH_CV, sample
 
     ops, resampled = sample(args.n, args.sex, args.seed,
                             STRENGTH_CV if args.strength_cv is None else args.strength_cv,

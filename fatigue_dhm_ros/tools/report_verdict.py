@@ -3,10 +3,10 @@
 For a bag (one operator): how long it kept the task up and why it stopped, the unit that
 limits it (the lowest remaining capacity at the end), the scores at the start (the nominal
 movement) against the end (the last window). For a study: the time for which 90 % and 75 %
-of the population keep the task up (core/capable.py, with bootstrap CIs), the unit that
+of the population keep the task up (core/analysis/capable.py, with bootstrap CIs), the unit that
 limits most operators, the RULA action level at the end; what would change it (the
 5th-percentile operator's time, and for a grid the values at which 90 % reach a duration);
-the caveats of core/caveats.py where they apply.
+the caveats of core/analysis/caveats.py where they apply.
 """
 
 from __future__ import annotations
@@ -16,17 +16,22 @@ from typing import Any, Mapping, Sequence
 
 import numpy as np
 
-from ..core import names
-from ..core.caveats import LIMIT_CYCLE_SWITCHES_PER_MIN, hand_misses, limit_cycles, strength_row_caveat
-from ..core.ergonomics import en1005, reba, rula
+from fatigue_dhm_ros.core.analysis.caveats import (
+    LIMIT_CYCLE_SWITCHES_PER_MIN,
+    hand_misses,
+    limit_cycles,
+    strength_row_caveat,
+)
+from fatigue_dhm_ros.core.analysis.ergonomics import en1005, reba, rula
+from fatigue_dhm_ros.core.model import names
 
 NOT_STOPPED = ("cycles:", "duration:", "interrupted:")
-"""Stop reasons of core/task_analysis.py that mean the run ended without its stop criterion."""
+"""Stop reasons of core/analysis/task_analysis.py that mean the run ended without its stop criterion."""
 
 
 def operator_text(params: Mapping[str, Any]) -> str:
     """'preset female-p5 (female, 1.525 m, 51.3 kg)' or 'male, stature 1.75 m, mass 75.0 kg'."""
-    from ..core.anthropometry import ANSUR_II_PRESETS
+    from fatigue_dhm_ros.core.model.anthropometry import ANSUR_II_PRESETS
 
     h = {k.split(".", 1)[1]: v for k, v in params.items() if k.startswith("human.")}
     if h.get("preset"):
@@ -37,7 +42,7 @@ def operator_text(params: Mapping[str, Any]) -> str:
 
 
 def _sex(params: Mapping[str, Any]) -> str:
-    from ..core.anthropometry import ANSUR_II_PRESETS
+    from fatigue_dhm_ros.core.model.anthropometry import ANSUR_II_PRESETS
 
     preset = params.get("human.preset")
     return ANSUR_II_PRESETS[preset][3] if preset in ANSUR_II_PRESETS else str(params.get("human.sex", "male"))
@@ -92,7 +97,7 @@ def bag_verdict(summary: Mapping[str, Any], params: Mapping[str, Any]) -> list[s
 
 
 MUSCLE_GROUPS = {
-    # base coordinate: (positive direction, negative direction), signs as README and core/names.py use them
+    # base coordinate: (positive direction, negative direction), signs as README and core/model/names.py use them
     "sc_elevation": ("shoulder-girdle elevators", "shoulder-girdle depressors"),
     "arm_flex": ("shoulder flexors", "shoulder extensors"),
     "arm_add": ("shoulder adductors", "shoulder abductors"),
@@ -160,7 +165,7 @@ def _threshold(th: Mapping[str, Any], longest: float) -> str:
 
 def study_verdict(capable: Mapping[str, Any], end_levels: Sequence[int],
                   limiting: Sequence[tuple[str, str]]) -> list[str]:
-    """``capable``: core/capable.py's summary; ``end_levels``: each run's RULA action level in
+    """``capable``: core/analysis/capable.py's summary; ``end_levels``: each run's RULA action level in
     its last window; ``limiting``: each run's limiting unit."""
     longest = capable["longest_run_s"]
     th = capable["thresholds"]

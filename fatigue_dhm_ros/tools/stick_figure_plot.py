@@ -9,14 +9,14 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..core.stick_figure import figure_pair, posture_samples
-from .ergonomics_plots import _plt
+from fatigue_dhm_ros.core.analysis.stick_figure import figure_pair, posture_samples
+from fatigue_dhm_ros.tools.ergonomics_plots import _plt
 
 STYLES = (("nominal", "tab:blue", 1.0), ("fatigued", "tab:red", 0.9))
 
 
 def stick_figure(human, times, q, base, task_state=None, title: str = ""):
-    """A matplotlib figure of the two postures (core/stick_figure.py picks the samples)."""
+    """A matplotlib figure of the two postures (core/analysis/stick_figure.py picks the samples)."""
     plt = _plt()
     i0, i1, what = posture_samples(np.asarray(times, dtype=float), task_state)
     pair = figure_pair(human, q, base, i0, i1)

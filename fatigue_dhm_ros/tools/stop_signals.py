@@ -19,7 +19,7 @@ ends the raising (the cleanup has begun): a first signal after it is only record
 
 :func:`sigterm_as_exit` is the recording commands' (``simulate``): SIGTERM raises
 SystemExit(143) and SIGINT KeyboardInterrupt, each deferred until the bag call in progress
-returns (the :class:`SignalDeferral` it yields is the writer's ``guard``, core/bag.py).
+returns (the :class:`SignalDeferral` it yields is the writer's ``guard``, core/bagio/bag.py).
 """
 
 from __future__ import annotations
@@ -78,7 +78,7 @@ def stop_on_signals():
 
 
 class SignalDeferral(threading.local):
-    """A bag writer's guard (core/bag.py ``WriteGuard``): per thread, the depth of the bag calls
+    """A bag writer's guard (core/bagio/bag.py ``WriteGuard``): per thread, the depth of the bag calls
     in progress and the exception a signal raised meanwhile, delivered when the outermost ends."""
 
     depth = 0

@@ -9,7 +9,7 @@ positive direction). Prints N·m with the name of each direction (``arm_add_r``:
 "adduction", negative "abduction"); ``--json`` prints ``{"operator": {...}, "coordinates":
 {name: {"positive": x, "negative": y, "positive_name": "...", "negative_name": "..."}}}``.
 ``--params FILE`` reads ``strength.*`` from a ros__parameters file. Unknown coordinates,
-angles outside the range of motion (core/human.py ROM_DEG), non-numbers and bad operator
+angles outside the range of motion (core/model/human.py ROM_DEG), non-numbers and bad operator
 values exit with status 2 and a message naming the argument.
 """
 
@@ -20,14 +20,14 @@ import math
 
 import numpy as np
 
-from ..core import names
-from ..core.anthropometry import ANSUR_II_PRESETS, MASS_RANGE_KG, SEXES, STATURE_RANGE_M
-from ..core.human import base_name
-from ..core.params import load_params
-from ..core.strength import AGE_RANGE_Y, StrengthModel
-from ..core.strength_sources import DIRECTION_NAMES
-from ..errors import UsageError
-from .coordinate_args import coordinate_values, posture_values, preset_value
+from fatigue_dhm_ros.core.config.params import load_params
+from fatigue_dhm_ros.core.model import names
+from fatigue_dhm_ros.core.model.anthropometry import ANSUR_II_PRESETS, MASS_RANGE_KG, SEXES, STATURE_RANGE_M
+from fatigue_dhm_ros.core.model.human import base_name
+from fatigue_dhm_ros.core.model.strength import AGE_RANGE_Y, StrengthModel
+from fatigue_dhm_ros.core.model.strength_sources import DIRECTION_NAMES
+from fatigue_dhm_ros.errors import UsageError
+from fatigue_dhm_ros.tools.coordinate_args import coordinate_values, posture_values, preset_value
 
 
 def register(sub) -> None:

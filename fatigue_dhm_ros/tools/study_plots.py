@@ -11,9 +11,9 @@ from typing import Any, Mapping, Sequence
 
 import numpy as np
 
-from ..core import names
-from ..core.study import first_binding
-from .analyze import _plt, _save
+from fatigue_dhm_ros.core.model import names
+from fatigue_dhm_ros.study.runner import first_binding
+from fatigue_dhm_ros.tools.analyze import _plt, _save
 
 ARM_ANGLES = (("abduction (−arm_add_r)", -1, "arm_add_r"), ("rotation (arm_rot_r)", 1, "arm_rot_r"),
               ("elbow flexion (elbow_flex_r)", 1, "elbow_flex_r"), ("pronation (−pro_sup_r)", -1, "pro_sup_r"))
@@ -198,7 +198,7 @@ def plot_time_to_stop(summary: Mapping[str, Any], path, written) -> None:
 def plot_study(env: Mapping[str, Any], results: Sequence[Mapping[str, Any]], out: Path,
                cycles: Mapping[str, Any] | None = None, summary: Mapping[str, Any] | None = None) -> list[Path]:
     """Write the study's figures into ``out``; returns the files written. ``cycles``: the
-    cycle envelopes of a task study (core/cycle_envelopes.py); ``summary``: summary.json
+    cycle envelopes of a task study (core/analysis/cycle_envelopes.py); ``summary``: summary.json
     (its ``capable``: the percent-capable and time-to-stop plots)."""
     written: list[Path] = []
     out.mkdir(parents=True, exist_ok=True)

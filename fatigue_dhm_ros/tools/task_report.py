@@ -1,7 +1,7 @@
 """The task part of ``fatigue-dhm analyze``: summary.json ``task`` and the cycle plots.
 
 summary.json ``task`` has the early and late cycles compared (``early_late_cycles``) and, in
-a bag with /dhm/exertion (core/exertion.py), the cycles during which the Borg CR-10 proxy
+a bag with /dhm/exertion (core/model/exertion.py), the cycles during which the Borg CR-10 proxy
 first reaches 2, 5 and 8 with the same means (``matched_exertion_cycles``).
 
 Plots (PNG, matplotlib Agg), for a bag of a scenario with a ``task`` section:
@@ -26,7 +26,7 @@ from pathlib import Path
 
 import numpy as np
 
-from ..core import task_analysis as ta
+from fatigue_dhm_ros.core.analysis import task_analysis as ta
 
 BLOCK_CYCLES = 10
 """Cycles per block of the tubes and of the early/late comparison."""

@@ -1,0 +1,1 @@
+"""Numerics on recorded runs: indicators, task cycles, envelopes, ergonomics."""

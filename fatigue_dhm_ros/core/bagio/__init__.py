@@ -1,0 +1,1 @@
+"""Bags: writing, reading, inspecting, recovering; OpenSim exports."""

@@ -1,0 +1,1 @@
+"""Parameters: the reader and its errors, the descriptions, the namespace rules."""

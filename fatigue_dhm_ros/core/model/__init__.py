@@ -1,0 +1,1 @@
+"""The operator: body, landmarks, contacts, strength, fatigue, population sampling."""

@@ -1,0 +1,1 @@
+"""Physics: Pinocchio contact dynamics, external wrenches, motor noise."""

@@ -1,0 +1,1 @@
+"""Geometry for viewers: TF transforms and markers from the published state."""

@@ -1,0 +1,1 @@
+"""Population studies: the study runner (an application beside the tools)."""
