@@ -76,11 +76,13 @@ def exertion_stop(times: np.ndarray, exertion: np.ndarray, threshold: float = BO
 
 
 def operator_stop(run: str, end_s: float, task_stop_reason: str | None, *, sex: str = "", operator: str = "",
-                  exertion: tuple[np.ndarray, np.ndarray] | None = None) -> OperatorStop:
+                  exertion: tuple[np.ndarray, np.ndarray] | None = None,
+                  exertion_at: float | None = None) -> OperatorStop:
     """The stop of one run that ended at ``end_s``: by the task's stop criterion when
     ``task_stop_reason`` is given, else right-censored at its end; an ``exertion`` series
-    (times, Borg CR-10) that reaches :data:`BORG_STOP` earlier stops it there."""
-    at = exertion_stop(*exertion) if exertion is not None else None
+    (times, Borg CR-10) that reaches :data:`BORG_STOP` earlier stops it there, as does
+    ``exertion_at`` (the time it reached it, when known without a series)."""
+    at = exertion_stop(*exertion) if exertion is not None else exertion_at
     if at is not None and (task_stop_reason is None or at < end_s):
         return OperatorStop(run, at, True, f"exertion: Borg CR-10 reached {BORG_STOP:g}", sex, operator)
     if task_stop_reason is not None:

@@ -34,6 +34,7 @@ import numpy as np
 from ..errors import FatigueDHMError
 from ..share import config_dir
 from . import names
+from .exertion import BORG_LEVELS
 from .params import ParameterError, ParamReader, load_params
 from .population import ENDURANCE_CV, SEX_CHOICES, STRENGTH_CV, Operator, apply_operator, presets, sample
 
@@ -269,7 +270,13 @@ class CompactRecorder:
     before this state: τ_cmd plus motor noise), τ_des, capacity, the base pose for the
     hand path, and each foot's vertical contact force (RULA/REBA legs: how the weight is
     shared between the feet); in a run with a task also its /dhm/task_state row (cycle,
-    phase, phase_time), from which the cycle envelopes cut the cycles.
+    phase, phase_time), from which the cycle envelopes cut the cycles. In a run with the
+    exertion proxy, the smoothed Borg CR-10 (the ``borg`` of /dhm/exertion): per sample the
+    highest of the ``decimation`` steps it stands for (``exertion``: the sample during which
+    a level is first reached is the one whose steps reach it, so the cycle at matched
+    exertion is exact, core/cycle_envelopes.py), and at the control rate the time of the
+    first step at each of core/exertion.py BORG_LEVELS (``exertion_reached_s``, NaN: not
+    reached; ``exertion_levels``), from which the time to stop is taken (:func:`run_stop`).
     """
 
     def __init__(self, fatigued: Sequence[int], decimation: int, steps: int):
@@ -281,6 +288,7 @@ class CompactRecorder:
                      "fatigue_state": np.zeros((cap, nf, 2, 3))}
         self.rows: dict[str, list] = {k: [] for k in ("time", "q", "base", "tau_cmd", "effort", "tau_des",
                                                   "capacity", "foot_fz")}
+        self.exertion_reached: np.ndarray | None = None
         self.n = 0
 
     def add(self, d) -> None:
@@ -307,7 +315,24 @@ class CompactRecorder:
             task_state = getattr(d, "task_state", None)
             if task_state is not None:
                 r.setdefault("task_state", []).append(np.array(task_state, float))
+        exertion = getattr(d, "exertion", None)
+        if exertion is not None:
+            self._add_exertion(k, float(d.time), float(exertion[0]))
         self.n += 1
+
+    def _add_exertion(self, k: int, t: float, borg: float) -> None:
+        """The smoothed Borg CR-10 of step ``k``: into its sample's maximum and the first times
+        at the levels (full rate)."""
+        rows = self.rows.setdefault("exertion", [])
+        if k % self.decimation == 0:
+            rows.append(borg)
+        elif rows:
+            rows[-1] = max(rows[-1], borg)
+        if self.exertion_reached is None:
+            self.exertion_reached = np.full(len(BORG_LEVELS), np.nan)
+        for j, level in enumerate(BORG_LEVELS):
+            if np.isnan(self.exertion_reached[j]) and borg >= level:
+                self.exertion_reached[j] = t
 
     def signals(self, human) -> dict[str, np.ndarray]:
         """The decimated signals of the run (signals.npz), hand and CoM path included."""
@@ -321,6 +346,9 @@ class CompactRecorder:
         paths = body_trajectories(run, human, frames=(grip,))
         r["hand"] = paths[grip]
         r["com"] = paths["com"]
+        if self.exertion_reached is not None:
+            r["exertion_levels"] = np.array(BORG_LEVELS)
+            r["exertion_reached_s"] = self.exertion_reached.copy()
         return r
 
     def binding(self, coordinates: Sequence[str]) -> list[dict[str, Any]]:
@@ -428,7 +456,8 @@ def simulate_run(spec: Mapping[str, Any], bag: str | Path | None = None) -> tupl
         if bag is not None:
             from .. import messages
             meta = run_metadata(params, task=loop.task_names, body=loop.external_bodies,
-                                scenario=sc.name, source="fatigue-dhm study", **loop.fatigue.bag_metadata())
+                                scenario=sc.name, source="fatigue-dhm study", study_run=spec["id"],
+                                operator=spec["operator"], study_grid=spec["grid"], **loop.fatigue.bag_metadata())
             writer = BagWriter(str(bag), spec.get("storage", "mcap"), meta)
             writer.__enter__()
         try:
@@ -437,6 +466,8 @@ def simulate_run(spec: Mapping[str, Any], bag: str | Path | None = None) -> tupl
                 if writer is not None:
                     messages.record_step(writer, data)
                 steps += 1
+            if writer is not None and loop.stop_reason:     # as fatigue-dhm simulate records it
+                writer.set_metadata("task_stop", {"steps": steps, "reason": loop.stop_reason})
         finally:
             if writer is not None:
                 writer.__exit__(None, None, None)
@@ -547,16 +578,19 @@ def load_signals(runs_dir: Path, run_id_: str) -> dict[str, np.ndarray]:
 
 def run_stop(result: Mapping[str, Any], signals: Mapping[str, np.ndarray] | None = None):
     """The run's :class:`~.capable.OperatorStop`: stopped by its task's stop criterion
-    (``stop.reason``), or right-censored at its end; a ``signals`` ``exertion`` series
-    (Borg CR-10 per sample, when the run has one) that reaches 8 stops it there. A result
-    written before ``stop`` existed counts as stopped when it ended before its duration."""
-    from .capable import operator_stop
+    (``stop.reason``), or right-censored at its end; a Borg CR-10 of 8 reached at step k
+    (t_k) stops it at the end of that step, t_k + dt (the time a run stopped by its exertion
+    criterion at step k lasts: k + 1 steps): ``signals`` ``exertion_reached_s`` (a study
+    run's, at the control rate) or else an ``exertion`` series of every step (a bag's). A
+    result written before ``stop`` existed counts as stopped when it ended before its
+    duration. A bag's stop is this of :func:`bag_record`'s (the same curve from a study's bags)."""
+    from .capable import BORG_STOP, operator_stop
 
     params = result.get("params") or {}
     dt = float(params.get("sim.dt", 0.01))
     end = result.get("sim_time_s")
     if end is None:         # a result without it: the last stored sample's time, + one step
-        times = [] if signals is None else signals.get("time", [])
+        times = (signals or {}).get("time", [])
         end = float(times[-1]) + dt if len(times) else 0.0
     end = float(end)
     stop = result.get("stop")
@@ -565,12 +599,61 @@ def run_stop(result: Mapping[str, Any], signals: Mapping[str, np.ndarray] | None
         reason = "stopped before its duration (reason not recorded)" if end < planned - dt / 2 else None
     else:
         reason = stop.get("reason")
-    exertion = None
-    if signals is not None and "exertion" in signals and len(signals["exertion"]):
-        exertion = (signals["time"], signals["exertion"])
+    exertion, exertion_at = None, None
+    signals = signals or {}
+    if "exertion_reached_s" in signals and BORG_STOP in list(signals["exertion_levels"]):
+        reached = float(signals["exertion_reached_s"][list(signals["exertion_levels"]).index(BORG_STOP)])
+        exertion_at = None if np.isnan(reached) else reached + dt
+    elif "exertion" in signals and len(signals["exertion"]):
+        exertion = (np.asarray(signals["time"], dtype=float) + dt, signals["exertion"])
     op = result.get("operator") or {}
     return operator_stop(result["id"], end, reason, sex=op.get("sex", ""),
-                         operator=op.get("preset") or str(op.get("id", "")), exertion=exertion)
+                         operator=op.get("preset") or str(op.get("id", "")), exertion=exertion,
+                         exertion_at=exertion_at)
+
+
+def bag_record(bag_path: str | Path) -> tuple[dict, dict]:
+    """(a result.json-like dict, signals) of a recorded run: the parameters of its metadata,
+    the task's stop (metadata ``task_stop``: reason and steps, which fatigue-dhm simulate,
+    the recorder and a study's runs write; without it the run stopped on no task criterion),
+    the end of its last recorded step ((k + 1) dt), its study run id, operator and grid point
+    where a study recorded it, and the smoothed Borg CR-10 of every /dhm/exertion message
+    (``time``, ``exertion``). BagError naming the bag when it has no /dhm/exertion (recorded
+    without the exertion proxy) or no message on it."""
+    from .. import messages
+    from .bag import BagError, open_bag
+    from .params import ParamReader, sim_dt
+    from .rundata import RunDataError, parse_metadata
+
+    path = Path(bag_path)
+    with open_bag(path) as bag:
+        try:
+            params = parse_metadata(bag.metadata)["params"]
+        except RunDataError as exc:
+            raise BagError(f"bag {path}: {exc}") from None
+        if messages.EXERTION not in bag.topics:
+            raise BagError(f"bag {path} has no {messages.EXERTION}: it was recorded without the exertion proxy "
+                           "(fatigue.exertion.enabled or task.stop.criterion: exertion), so its time to Borg "
+                           "CR-10 = 8 is unknown")
+        raws = bag.raw_by_topic({messages.EXERTION})[messages.EXERTION]
+        meta = dict(bag.metadata)
+    if not raws:
+        raise BagError(f"bag {path}: {messages.EXERTION} has no message")
+    try:
+        cols = messages.decode_columns(messages.EXERTION, raws)
+        dt = sim_dt(ParamReader(params, "sim"))
+    except (messages.MessageError, ParameterError) as exc:
+        raise BagError(f"bag {path}: {exc}") from None
+    order = np.argsort(cols.steps, kind="stable")
+    steps, borg = cols.steps[order], cols.array[order, 0]
+    task_stop = meta.get("task_stop") if isinstance(meta.get("task_stop"), dict) else None
+    op = meta.get("operator") if isinstance(meta.get("operator"), dict) else {
+        "sex": params.get("human.sex", ""), "preset": params.get("human.preset", ""), "id": path.name}
+    grid = meta.get("study_grid") if isinstance(meta.get("study_grid"), dict) else {}
+    result = {"id": str(meta.get("study_run") or path.name), "params": params, "operator": op, "grid": grid,
+              "sim_time_s": (int(steps[-1]) + 1) * dt,
+              "stop": {"reason": task_stop.get("reason")} if task_stop else {"reason": None}}
+    return result, {"time": steps * dt, "exertion": borg}
 
 
 def first_binding(result: Mapping[str, Any]) -> float | None:

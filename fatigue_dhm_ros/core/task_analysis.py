@@ -10,7 +10,8 @@
   core/task_plan.py), and the run's ``stopped_at_s`` and ``stop_reason``;
   :func:`exertion_cycles` picks the cycles during which the Borg CR-10 proxy
   (/dhm/exertion, core/exertion.py) first reaches 2, 5 and 8, to compare cycles at matched
-  exertion besides early and late (:func:`early_late_cycles`). These are the
+  exertion besides early and late (:func:`early_late_cycles`); :func:`matched_exertion_cycles`
+  the complete cycle compared at each level. These are the
   movement-variability indicators of the reference paper: range of postures, trajectory
   envelopes, range of joint moments (Srinivasan & Mathiassen 2012 review the same measures
   for repetitive work).
@@ -251,6 +252,31 @@ def exertion_cycles(segments: Sequence[Mapping[str, Any]], borg: np.ndarray,
     for level, i in first_reaching(borg, BORG_LEVELS if levels is None else levels).items():
         out[level] = None if i is None else next(
             (p for p, seg in enumerate(segments) if seg["i0"] <= i < seg["i1"]), None)
+    return out
+
+
+def matched_exertion_cycles(segments: Sequence[Mapping[str, Any]], borg: np.ndarray,
+                            levels=None) -> dict[float, dict[str, int] | None]:
+    """The complete cycle compared at each Borg level (default 2, 5, 8): {level: {``position``
+    (in the complete segments, in order), ``cycle`` (its number), ``reached_in_cycle``,
+    ``reached_index`` (first sample at or above the level)}}, None for a level not reached.
+
+    The cycle is the one during which the level is first reached (:func:`exertion_cycles`)
+    or, when that cycle is unfinished (the exertion stop ends the run in the cycle that
+    reaches its threshold), the last complete cycle before it. Used by the single-run
+    analysis (tools/task_report.py) and the study's envelopes at matched exertion
+    (core/cycle_envelopes.py)."""
+    from .exertion import BORG_LEVELS, first_reaching
+
+    borg = np.asarray(borg, dtype=float)
+    complete = [seg for seg in segments if seg["complete"]]
+    first = first_reaching(borg, BORG_LEVELS if levels is None else levels)
+    out: dict[float, dict[str, int] | None] = {}
+    for level, pos in exertion_cycles(segments, borg, levels).items():
+        reached = None if pos is None else segments[pos]["cycle"]
+        done = [i for i, seg in enumerate(complete) if reached is not None and seg["cycle"] <= reached]
+        out[level] = None if not done else {"position": done[-1], "cycle": complete[done[-1]]["cycle"],
+                                            "reached_in_cycle": reached, "reached_index": first[level]}
     return out
 
 

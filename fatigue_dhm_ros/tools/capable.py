@@ -1,7 +1,8 @@
-"""``fatigue-dhm capable STUDY_DIR [--json]``: percent capable over time of a study's population.
+"""``fatigue-dhm capable SOURCE [--json]``: percent capable over time of a study's population.
 
     fatigue-dhm capable out/study_fuller            # text: when 90 % and 75 % are still capable
     fatigue-dhm capable out/study_fuller --json     # the same as JSON (summary.json's ``capable``)
+    fatigue-dhm capable runs/bags/                  # the same from recorded runs: a bag or a directory of bags
 
 The share of operators who can still do the task as prescribed at each moment (no stop
 criterion met; with an exertion signal, Borg CR-10 below 8): the Kaplan–Meier curve of the
@@ -10,6 +11,12 @@ with percentile-bootstrap CIs over operators (``--resamples``, ``--seed``). ``--
 SECONDS``: the share still capable then, and for a study with a grid the values of each
 gridded parameter at which 90 % are. The stops come from the runs' result.json (and
 signals.npz for an exertion series), so a study summarised by an older version works too.
+
+SOURCE may also be a bag or a directory holding bags (found at any depth, e.g. a study
+with ``output.bags: true``): each bag's stop comes from its recorded /dhm/exertion (the end
+of the first step whose smoothed Borg CR-10 reaches 8), its ``task_stop`` metadata, or
+censoring at the end of its last step (core/study.py ``bag_record``, ``run_stop``): the same curve as the
+study directory of the same runs. A bag without /dhm/exertion is an error naming it.
 """
 
 from __future__ import annotations
@@ -25,7 +32,8 @@ def register(sub) -> None:
                        description="The share of a study's operators still doing the task as prescribed at each "
                                    "moment (Kaplan-Meier of the times to stop), with the times at which it falls "
                                    "below 90 %% and 75 %% and their bootstrap confidence intervals.")
-    p.add_argument("study_dir", help="a directory written by fatigue-dhm study")
+    p.add_argument("study_dir", metavar="SOURCE",
+                   help="a directory written by fatigue-dhm study, a bag, or a directory of bags")
     p.add_argument("--json", action="store_true", help="print JSON instead of text")
     p.add_argument("--at", type=float, default=None, metavar="SECONDS",
                    help="also the share capable at this time (default: the longest run)")
@@ -34,15 +42,40 @@ def register(sub) -> None:
     p.set_defaults(func=run)
 
 
+def bag_paths(source: Path) -> list[Path]:
+    """The bags of ``source``: itself when it is one (a directory with metadata.yaml, or an
+    .mcap file), else every bag directory below it; UsageError when there is none."""
+    if (source.is_dir() and (source / "metadata.yaml").is_file()) or (source.is_file() and source.suffix == ".mcap"):
+        return [source]
+    if not source.exists():
+        raise UsageError(f"{source} does not exist")
+    found = sorted(p.parent for p in source.rglob("metadata.yaml")) if source.is_dir() else []
+    if not found:
+        raise UsageError(f"{source}: neither a study directory (summary.json of fatigue-dhm study) nor a bag "
+                         "or a directory of bags (no metadata.yaml below it)")
+    return found
+
+
+def bag_stops(source: Path):
+    """(a summary-like doc, the OperatorStops) of the bags of ``source`` (core/study.py ``bag_stop``)."""
+    from ..core.study import bag_record, run_stop
+
+    records = [bag_record(p) for p in bag_paths(source)]
+    stops = [run_stop(result, signals) for result, signals in records]
+    runs = [{"id": result["id"], "status": "ok", "grid": result["grid"]} for result, _ in records]
+    return {"study": {"name": f"{len(stops)} bag{'s' * (len(stops) != 1)} under {source}"}, "runs": runs}, stops
+
+
 def study_stops(study_dir: Path):
-    """(summary.json, the ok runs' OperatorStops) of a study directory (UsageError if it is not one)."""
+    """(summary.json, the ok runs' OperatorStops) of a study directory, or of the bags of a
+    bag or a directory of bags (:func:`bag_stops`)."""
     import numpy as np
 
     from ..core.ergonomics.study import is_study
     from ..core.study import read_result, run_stop
 
     if not is_study(study_dir):
-        raise UsageError(f"{study_dir}: not a study directory (no summary.json of fatigue-dhm study)")
+        return bag_stops(study_dir)
     doc = json.loads((study_dir / "summary.json").read_text())
     stops = []
     for r in doc["runs"]:
@@ -53,7 +86,7 @@ def study_stops(study_dir: Path):
             continue
         path = study_dir / "runs" / r["id"] / "signals.npz"
         with np.load(path) as z:
-            signals = {k: z[k] for k in ("time", "exertion") if k in z.files}
+            signals = {k: z[k] for k in ("time", "exertion", "exertion_levels", "exertion_reached_s") if k in z.files}
         stops.append(run_stop(result, signals))
     if not stops:
         raise UsageError(f"{study_dir}: no finished ('ok') run to make a curve of")

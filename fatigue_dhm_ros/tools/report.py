@@ -690,9 +690,53 @@ def report_study_dir(study: Path, tmp: Path, at: float | None = None) -> str:
             mrows.append((k, float(b["p5"][0]), float(b["p95"][0]), float(b["p5"][-1]), float(b["p95"][-1])))
         sections.append("<h3>Moment ranges of the operators (N·m), start and end</h3>"
                         + _table(("coordinate", "p5 start", "p95 start", "p5 end", "p95 end"), mrows))
+    sections += _cycle_sections(env, tmp)
     sections += ["<h2>Ergonomic scores: nominal versus fatigued</h2>", *figs,
                  _study_params_section([r["run"].params for r in runs], runs[0]["assessment"]["settings"], info)]
     return _page(f"Ergonomic report: study {info.get('name', study.name)}", f"{len(runs)} operator runs", sections)
+
+
+def _cycle_sections(env: Mapping[str, Any], tmp: Path) -> list[str]:
+    """The study's cycle envelopes over normalised cycle time (summary.json ``envelopes.cycles``
+    and ``exertion_cycles``): early against late cycles, and the cycles at Borg 2 against
+    Borg 8; a sentence where the runs do not allow the comparison."""
+    from ..core.cycle_envelopes import envelopes_from_json
+    from .study_plots import AT_EXERTION, EARLY_LATE
+
+    out: list[str] = []
+    cycles, matched = env.get("cycles") or {}, env.get("exertion_cycles") or {}
+    if not cycles and not matched:
+        return out
+    out.append("<h2>Cycles over normalised cycle time</h2><p>Per run the cycles are time-normalised to 0–100 % "
+               "of their duration; the bands are the 5th–95th percentiles over the runs, the lines the "
+               "medians.</p>")
+    if cycles:
+        out += [f"<h3>Early against late cycles ({cycles['runs']} runs)</h3>",
+                *_cycle_figures(envelopes_from_json(cycles, ("early", "late")), EARLY_LATE, "Early against late", tmp)]
+    out.append("<h3>At matched exertion: the cycle at Borg 2 against the cycle at Borg 8</h3>")
+    if not matched:
+        out.append("<p>No run of this study stored the exertion proxy's signal (a study run before it was stored, "
+                   "or a scenario without the exertion proxy): no comparison at matched exertion.</p>")
+        return out
+    out.append(f"<p>{matched['runs']} runs reach Borg CR-10 8 and are compared; {matched['runs_not_reaching']} do "
+               "not reach it within their run"
+               + (f"; {matched['runs_without_exertion']} have no exertion signal" if matched["runs_without_exertion"]
+                  else "") + ".</p>")
+    if matched["runs"]:
+        out += _cycle_figures(envelopes_from_json(matched, ("borg_2", "borg_8")), AT_EXERTION, "Borg 2 against 8",
+                              tmp)
+    return out
+
+
+def _cycle_figures(arrays: Mapping[str, Any], pairs, title: str, tmp: Path) -> list[str]:
+    from .study_plots import CYCLE_ANGLES, CYCLE_TORQUES, cycle_figure, cycle_hand_figure
+
+    return [_fig(cycle_figure(arrays, "angle", CYCLE_ANGLES, "deg", 180.0 / np.pi, pairs),
+                 f"{title}: right-arm and trunk angles over the cycle", tmp),
+            _fig(cycle_figure(arrays, "moment", CYCLE_TORQUES, "N·m", 1.0, pairs),
+                 f"{title}: shoulder and elbow torque commands over the cycle", tmp),
+            _fig(cycle_hand_figure(arrays, pairs), f"{title}: right-hand path over the cycle (side and top view)",
+                 tmp)]
 
 
 def _study_software(runs: Sequence[Mapping]) -> Mapping[str, Any] | None:

@@ -219,7 +219,14 @@ def write_summary(study, out: Path, results: dict, lost: dict, *, skipped: int, 
                   elapsed: float, init_s: float, interrupted: bool, plots: bool) -> dict:
     import numpy as np
 
-    from ..core.cycle_envelopes import cycle_envelope_arrays, cycle_envelope_json, cycle_envelopes
+    from ..core.cycle_envelopes import (
+        cycle_envelope_arrays,
+        cycle_envelope_json,
+        cycle_envelopes,
+        exertion_cycle_envelopes,
+        exertion_envelope_arrays,
+        exertion_envelope_json,
+    )
     from ..core.operators_table import operator_rows, write_operators_csv
     from ..core.study import envelope_json, envelopes, load_signals
     from ..core.study_outcome import study_outcome
@@ -237,6 +244,7 @@ def write_summary(study, out: Path, results: dict, lost: dict, *, skipped: int, 
     signals = [load_signals(runs_dir, r["id"]) for r in ok]
     env = envelopes(signals)
     cyc = cycle_envelopes(signals, n=study.cycles)
+    matched = exertion_cycle_envelopes(signals)
     outcome = study_outcome([results[r["id"]] for r in ok], signals, cycles=study.cycles)
     del signals
     for r in ordered:
@@ -262,10 +270,13 @@ def write_summary(study, out: Path, results: dict, lost: dict, *, skipped: int, 
     }
     if cyc:
         summary["envelopes"]["cycles"] = cycle_envelope_json(cyc)
+    if matched:
+        summary["envelopes"]["exertion_cycles"] = exertion_envelope_json(matched)
     if env:
         np.savez_compressed(out / "envelopes.npz", time=env["time"],
                             **{f"{k}_{p}": v for k in ("angle", "moment", "hand", "hand_displacement", "com")
-                               for p, v in env[k].items()}, **cycle_envelope_arrays(cyc))
+                               for p, v in env[k].items()}, **cycle_envelope_arrays(cyc),
+                            **exertion_envelope_arrays(matched))
     (out / "summary.json").write_text(json.dumps(summary, indent=1))
     header, rows = operator_rows([results.get(r["id"], r) for r in ordered], outcome["stops"],
                                  outcome["compensations"])
@@ -273,7 +284,7 @@ def write_summary(study, out: Path, results: dict, lost: dict, *, skipped: int, 
     if plots:
         from .study_plots import plot_study
 
-        plot_study(env, [r for r in ordered if r["status"] == "ok"], out / "plots", cyc, summary)
+        plot_study(env, [r for r in ordered if r["status"] == "ok"], out / "plots", cyc, summary, matched)
     return summary
 
 

@@ -1,5 +1,6 @@
 """Plots of a population study: bands of the Fig. 4/5 quantities, the hand path, binding times,
-and for a task study the early and late cycle envelopes over normalised cycle time.
+and for a task study the cycle envelopes over normalised cycle time, early against late
+cycles and, with the exertion proxy, the cycles at Borg 2 against Borg 8.
 
 Not a subcommand: tools/study.py calls :func:`plot_study` after the runs.
 """
@@ -28,6 +29,22 @@ CYCLE_TORQUES = (("shoulder flexion torque (τ arm_flex_r)", 1, "arm_flex_r"),
                  ("shoulder abduction torque (−τ arm_add_r)", -1, "arm_add_r"),
                  ("elbow flexion torque (τ elbow_flex_r)", 1, "elbow_flex_r"))
 EARLY_LATE = (("early", "tab:blue"), ("late", "tab:red"))
+AT_EXERTION = (("borg_2", "tab:blue"), ("borg_8", "tab:red"))
+"""The compared pairs of cycle envelopes (core/cycle_envelopes.py labels) and their colours."""
+
+
+def pair_label(label: str) -> str:
+    """'early', 'late', 'Borg 2', 'Borg 8'."""
+    return label.replace("borg_", "Borg ")
+
+
+def pair_title(cyc: Mapping[str, Any], pairs) -> str:
+    """The figure title of the cycle envelopes of ``pairs`` (early/late, or Borg 2/8)."""
+    if pairs is EARLY_LATE:
+        n = f" {cyc['n']}" if cyc.get("n") else ""
+        return f"population over {cyc['runs']} runs: mean of each run's first and last{n} cycles"
+    return (f"population over the {cyc['runs']} runs that reach Borg CR-10 8: each run's cycle at Borg 2 "
+            "and at Borg 8")
 
 
 def _band(ax, t, bands, i, sign, scale, label):
@@ -93,30 +110,34 @@ def _cycle_band(ax, pct, bands, i, sign, scale, color, label):
     ax.plot(pct, sign * scale * bands["p50"][:, i], color=color, label=f"{label}: median")
 
 
-def _cycle_plot(cyc, key, series, unit, scale, path, written):
+def cycle_figure(cyc, key, series, unit, scale, pairs=EARLY_LATE):
+    """The figure of one envelope (``key``: angle or moment) of the ``pairs`` of cycle labels."""
     plt = _plt()
     fig, axes = plt.subplots(len(series), 1, figsize=(8, 2.1 * len(series) + 0.8), sharex=True)
     for ax, (label, sign, coord) in zip(axes, series):
-        for phase, color in EARLY_LATE:
+        for phase, color in pairs:
             _cycle_band(ax, cyc["percent"], cyc[phase][key], names.COORDINATES.index(coord), sign, scale, color,
-                        phase)
+                        pair_label(phase))
         ax.set_title(label, fontsize=10)
         ax.set_ylabel(unit)
     axes[0].legend(fontsize=7, ncol=2)
     axes[-1].set_xlabel("cycle time (% of the cycle)")
-    fig.suptitle(f"population over {cyc['runs']} runs: mean of each run's first and last {cyc['n']} cycles",
-                 fontsize=10)
-    _save(fig, path, written)
+    fig.suptitle(pair_title(cyc, pairs), fontsize=10)
+    return fig
 
 
-def plot_cycle_hand(cyc, path, written):
+def _cycle_plot(cyc, key, series, unit, scale, path, written, pairs=EARLY_LATE):
+    _save(cycle_figure(cyc, key, series, unit, scale, pairs), path, written)
+
+
+def cycle_hand_figure(cyc, pairs=EARLY_LATE):
     plt = _plt()
     fig, axes = plt.subplots(1, 2, figsize=(11, 4.5))
-    for phase, color in EARLY_LATE:
+    for phase, color in pairs:
         b = cyc[phase]["hand"]
         for ax, (i, j) in zip(axes, ((0, 2), (0, 1))):       # side view x-z, top view x-y
             for q, style in (("p5", ":"), ("p50", "-"), ("p95", "--")):
-                ax.plot(1e3 * b[q][:, i], 1e3 * b[q][:, j], style, color=color, label=f"{phase} {q}")
+                ax.plot(1e3 * b[q][:, i], 1e3 * b[q][:, j], style, color=color, label=f"{pair_label(phase)} {q}")
     for ax, (xl, yl) in zip(axes, (("x", "z"), ("x", "y"))):
         ax.set_xlabel(f"{xl} (mm, world)")
         ax.set_ylabel(f"{yl} (mm, world)")
@@ -125,7 +146,11 @@ def plot_cycle_hand(cyc, path, written):
     axes[0].legend(fontsize=7, ncol=2)
     fig.suptitle("right hand (grip_r) path over one cycle: percentiles over the runs of each coordinate "
                  "at each % of the cycle", fontsize=9)
-    _save(fig, path, written)
+    return fig
+
+
+def plot_cycle_hand(cyc, path, written, pairs=EARLY_LATE):
+    _save(cycle_hand_figure(cyc, pairs), path, written)
 
 
 SEX_COLORS = {"male": "tab:blue", "female": "tab:red"}
@@ -196,10 +221,12 @@ def plot_time_to_stop(summary: Mapping[str, Any], path, written) -> None:
 
 
 def plot_study(env: Mapping[str, Any], results: Sequence[Mapping[str, Any]], out: Path,
-               cycles: Mapping[str, Any] | None = None, summary: Mapping[str, Any] | None = None) -> list[Path]:
+               cycles: Mapping[str, Any] | None = None, summary: Mapping[str, Any] | None = None,
+               exertion_cycles: Mapping[str, Any] | None = None) -> list[Path]:
     """Write the study's figures into ``out``; returns the files written. ``cycles``: the
     cycle envelopes of a task study (core/cycle_envelopes.py); ``summary``: summary.json
-    (its ``capable``: the percent-capable and time-to-stop plots)."""
+    (its ``capable``: the percent-capable and time-to-stop plots); ``exertion_cycles``: the
+    envelopes at matched exertion (drawn when some run reaches Borg 8)."""
     written: list[Path] = []
     out.mkdir(parents=True, exist_ok=True)
     if env:
@@ -210,6 +237,12 @@ def plot_study(env: Mapping[str, Any], results: Sequence[Mapping[str, Any]], out
         _cycle_plot(cycles, "angle", CYCLE_ANGLES, "deg", 180.0 / np.pi, out / "cycle_arm_angles.png", written)
         _cycle_plot(cycles, "moment", CYCLE_TORQUES, "N·m", 1.0, out / "cycle_torques.png", written)
         plot_cycle_hand(cycles, out / "cycle_hand_path.png", written)
+    if exertion_cycles and exertion_cycles.get("runs"):
+        m = exertion_cycles
+        _cycle_plot(m, "angle", CYCLE_ANGLES, "deg", 180.0 / np.pi, out / "exertion_cycle_arm_angles.png", written,
+                    AT_EXERTION)
+        _cycle_plot(m, "moment", CYCLE_TORQUES, "N·m", 1.0, out / "exertion_cycle_torques.png", written, AT_EXERTION)
+        plot_cycle_hand(m, out / "exertion_cycle_hand_path.png", written, AT_EXERTION)
     if results:
         plot_binding(results, out / "binding_vs_operator.png", written)
     if summary and summary.get("capable"):

@@ -101,16 +101,14 @@ def _matched_exertion_summary(run, task, qn, exertion, arrays, segs) -> dict:
     its threshold) is compared on the last complete cycle before it (``cycle``;
     ``reached_in_cycle`` is the one where it was reached)."""
     out = {}
-    for level, pos in ta.exertion_cycles(arrays["segments"], exertion[:, 0]).items():
+    for level, m in ta.matched_exertion_cycles(arrays["segments"], exertion[:, 0]).items():
         key = f"borg_{level:g}"
-        reached = None if pos is None else arrays["segments"][pos]["cycle"]
-        done = [i for i, seg in enumerate(segs) if reached is not None and seg["cycle"] <= reached]
-        if not done:
+        if m is None:
             out[key] = None
             continue
-        first = int(np.flatnonzero(exertion[:, 0] >= level)[0])
-        out[key] = {"cycle": segs[done[-1]]["cycle"], "reached_in_cycle": reached,
-                    "reached_at_s": float(run.times[first]), **_cycle_means(run, task, qn, [done[-1]], arrays, segs)}
+        out[key] = {"cycle": m["cycle"], "reached_in_cycle": m["reached_in_cycle"],
+                    "reached_at_s": float(run.times[m["reached_index"]]),
+                    **_cycle_means(run, task, qn, [m["position"]], arrays, segs)}
     return out
 
 
