@@ -103,7 +103,8 @@ def test_capable_cli_prints_the_curve_and_the_grid(study_dir):
     res = subprocess.run([*CLI, "capable", str(out)], capture_output=True, text=True, timeout=300)
     assert res.returncode == 0 and "90 % capable for" in res.stdout and "resamples" in res.stdout
     res = subprocess.run([*CLI, "capable", str(out / "runs")], capture_output=True, text=True, timeout=300)
-    assert res.returncode == 2 and "not a study directory" in res.stderr
+    # runs/ of a study without bags: neither a study nor bags
+    assert res.returncode == 2 and "neither a study directory" in res.stderr and "no metadata.yaml" in res.stderr
 
 
 def test_quick_look_options_replace_the_file_keys(tmp_path):

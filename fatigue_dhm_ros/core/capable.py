@@ -171,7 +171,10 @@ def _pct(level: float) -> str:
 
 def capable_summary(stops: Sequence[OperatorStop], *, levels: Sequence[float] = LEVELS, n_resamples: int = N_RESAMPLES,
                     seed: int = 0, confidence: float = CONFIDENCE) -> dict[str, Any]:
-    """The JSON of percent capable over time (docs/reference/study-format.md ``capable``)."""
+    """The JSON of percent capable over time (docs/reference/study-format.md ``capable``).
+    The stops are taken in order of time and run id, so the same runs give the same
+    bootstrap intervals in whatever order they come (a study's runs, its bags)."""
+    stops = sorted(stops, key=lambda s: (s.time_s, s.run))
     times, stopped = _arrays(stops)
     curve = kaplan_meier(times, stopped)
     all_levels = sorted({*levels, P5_LEVEL}, reverse=True)

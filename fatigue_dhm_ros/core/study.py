@@ -603,13 +603,19 @@ def run_stop(result: Mapping[str, Any], signals: Mapping[str, np.ndarray] | None
     signals = signals or {}
     if "exertion_reached_s" in signals and BORG_STOP in list(signals["exertion_levels"]):
         reached = float(signals["exertion_reached_s"][list(signals["exertion_levels"]).index(BORG_STOP)])
-        exertion_at = None if np.isnan(reached) else reached + dt
+        exertion_at = None if np.isnan(reached) else _step_end(reached, dt)
     elif "exertion" in signals and len(signals["exertion"]):
-        exertion = (np.asarray(signals["time"], dtype=float) + dt, signals["exertion"])
+        exertion = (_step_end(np.asarray(signals["time"], dtype=float), dt), signals["exertion"])
     op = result.get("operator") or {}
     return operator_stop(result["id"], end, reason, sex=op.get("sex", ""),
                          operator=op.get("preset") or str(op.get("id", "")), exertion=exertion,
                          exertion_at=exertion_at)
+
+
+def _step_end(t, dt: float):
+    """The end of the step at sim time ``t``: (k + 1) dt, k = round(t / dt) (times are
+    multiplied, never accumulated: docs/reference/contract.md), so it equals a run's length."""
+    return (np.round(np.asarray(t) / dt) + 1.0) * dt
 
 
 def bag_record(bag_path: str | Path) -> tuple[dict, dict]:
