@@ -120,3 +120,66 @@ def test_bad_times_are_refused():
         capable_summary([])
     with pytest.raises(CapableError, match="finite"):
         capable_summary([OperatorStop("r", float("nan"), True, "x")])
+
+
+def _grid_stops():
+    """Ten operators at each of three forces and two target heights (grid points crossed):
+    at 10 N nobody stops within 600 s; at 20 N one in ten of each height (at 300 s); at 40 N
+    half of them (at 200 s); at the higher target (z 0.2 m) one more at 40 N."""
+    grids, stops = {}, []
+    for force, stopping in ((10.0, 0), (20.0, 1), (40.0, 5)):
+        for z in (0.0, 0.2):
+            extra = 1 if (force == 40.0 and z == 0.2) else 0
+            for i in range(10):
+                run = f"f{force:g}-z{z:g}-{i}"
+                grids[run] = {"task.distal.force.magnitude": force, "task.distal.hand_r.offset": [0.3, 0.0, z],
+                              "task.proximal.hand_r.offset": [0.1 * (i % 2), 0.0, 0.0]}
+                stopped = i < stopping + extra
+                stops.append(OperatorStop(run, 200.0 if force == 40.0 and stopped else 300.0 if stopped else 600.0,
+                                          stopped, "x"))
+    return grids, stops
+
+
+def test_levers_give_the_force_and_the_heights_at_which_90_percent_reach_a_duration():
+    from fatigue_dhm_ros.core.study_outcome import grid_capable, levers
+
+    grids, stops = _grid_stops()
+    by_grid = grid_capable(grids, stops, 600.0)
+    # by hand (no censoring before 600 s): share at 600 s = 1 - stopped / n per value
+    assert by_grid["task.distal.force.magnitude"]["values"] == [[10.0, 1.0], [20.0, 0.9], [40.0, 0.45]]
+    h = by_grid["task.distal.hand_r.offset"]
+    assert h["component"] == "z" and h["values"] == [[0.0, pytest.approx(24 / 30)], [0.2, pytest.approx(23 / 30)]]
+    assert "task.proximal.hand_r.offset" not in by_grid          # varies in x: not a height
+    lv = levers(by_grid, 600.0)
+    force = lv["force"]["keys"]["task.distal.force.magnitude"]
+    assert lv["force"]["in_grid"] and force["limit"] == 20.0 and force["reaching"] == [10.0, 20.0]
+    assert lv["target_height"]["in_grid"] and lv["target_height"]["keys"]["task.distal.hand_r.offset"]["reaching"] == []
+    # only forces the whole grid cannot carry: no limit
+    heavy = {r: {"task.distal.force.magnitude": g["task.distal.force.magnitude"]} for r, g in grids.items()
+             if g["task.distal.force.magnitude"] == 40.0 or r.startswith("f20")}
+    lv2 = levers(grid_capable(heavy, [s for s in stops if s.run in heavy], 600.0), 600.0)
+    assert lv2["force"]["keys"]["task.distal.force.magnitude"]["limit"] == 20.0
+    lv3 = levers(grid_capable({r: g for r, g in heavy.items() if r.startswith("f40")} |
+                              {f"x{i}": {"task.distal.force.magnitude": 50.0} for i in range(2)},
+                              [s for s in stops if s.run.startswith("f40")] +
+                              [OperatorStop(f"x{i}", 10.0, True, "x") for i in range(2)], 600.0), 600.0)
+    assert lv3["force"]["keys"]["task.distal.force.magnitude"]["limit"] is None
+
+
+def test_the_verdict_says_what_would_change_it_or_that_the_grid_lacks_it():
+    from fatigue_dhm_ros.core.study_outcome import grid_capable, levers
+    from fatigue_dhm_ros.tools.report_verdict import study_changes
+
+    grids, stops = _grid_stops()
+    cap = capable_summary(stops, n_resamples=50)
+    by_grid = grid_capable(grids, stops, 600.0)
+    text = " ".join(study_changes(cap, by_grid, levers(by_grid, 600.0)))
+    assert "maximum duration for the 5th-percentile operator" in text
+    assert ("The task's force at which 90 % keep the task up for 10.0 min (600 s), by the grid of "
+            "task.distal.force.magnitude: up to 20 N; share capable per value: 10 N: 100 %, 20 N: 90 %, "
+            "40 N: 45 %.") in text
+    assert ("The target height at which 90 % keep the task up for 10.0 min (600 s), by the grid of "
+            "task.distal.hand_r.offset (its z): none of the grid's heights") in text
+    bare = " ".join(study_changes(cap, {}, levers({}, 600.0)))
+    assert "The task's force at which 90 % keep the task up for 10.0 min (600 s): not in this study's grid" in bare
+    assert "The target height at which 90 % keep the task up for 10.0 min (600 s): not in this study's grid" in bare

@@ -94,8 +94,9 @@ def test_the_study_and_its_bags_give_the_same_curve(study_dir):
 def test_envelopes_at_borg_2_and_8_are_the_runs_matched_cycles(study_dir):
     """Per run the cycle at each level is the one the single-run analysis compares (hand
     rule: the cycle, of 2 s, in which the level is first reached, or the one before when
-    the stop cuts it short); at 0 % of the cycle the envelope is the percentile over the runs
-    of the bag's angle at the cycle's first step."""
+    the stop cuts it short; cycle 1 for a level reached in cycle 0, which starts from the
+    initial posture); at 0 % of the cycle the envelope is the percentile over the runs of
+    the bag's angle at the cycle's first step."""
     study, out, summary, bags = study_dir
     env = summary["envelopes"]["exertion_cycles"]
     reaching, cycles, start_q = [], {2: [], 8: []}, {2: [], 8: []}
@@ -108,7 +109,7 @@ def test_envelopes_at_borg_2_and_8_are_the_runs_matched_cycles(study_dir):
         last_complete = int(round(run.times[-1] + 0.01, 6) // CYCLE_S) - 1
         for level in (2, 8):
             reached = int(run.times[np.flatnonzero(borg >= level)[0]] // CYCLE_S)
-            c = min(reached, last_complete)
+            c = max(1, min(reached, last_complete))      # cycle 0 (from the initial posture) left out
             cycles[level].append(c)
             start_q[level].append(run.q[int(round(c * CYCLE_S / 0.01))])
     assert env["runs"] == len(reaching) > 0 and env["runs_not_reaching"] == 4 - len(reaching)
@@ -135,3 +136,46 @@ def test_the_matched_cycle_is_the_last_complete_one_when_the_stop_cuts_it_short(
     assert got[2.0] == {"position": 1, "cycle": 1, "reached_in_cycle": 1, "reached_index": 10}
     assert got[8.0] == {"position": 3, "cycle": 3, "reached_in_cycle": 4, "reached_index": 45}
     assert matched_exertion_cycles(segs, np.full(50, 1.0))[8.0] is None
+    # cycle 0 left out (skip 1): a level reached in it is compared on cycle 1; later ones as before
+    early = np.concatenate([np.linspace(0.0, 4.0, 5), np.linspace(4.0, 7.9, 40), [8.0, 8.2, 8.4, 8.6, 8.8]])
+    assert matched_exertion_cycles(segs, early)[2.0]["cycle"] == 0
+    skipped = matched_exertion_cycles(segs, early, skip=1)
+    assert skipped[2.0] == {"position": 1, "cycle": 1, "reached_in_cycle": 0, "reached_index": 2}
+    assert skipped[8.0]["cycle"] == 3 and matched_exertion_cycles(segs, np.full(50, 1.0), skip=1)[8.0] is None
+    assert matched_exertion_cycles(segs[:1], np.full(50, 9.0)[:10], skip=1)[8.0] is None   # nothing after cycle 0
+
+
+def test_the_study_report_draws_both_comparisons_and_says_what_would_change_it(study_dir, tmp_path):
+    """The study report draws the early/late and the Borg 2/8 cycle envelopes (each figure an
+    inline image that headless Chromium decodes offline) and says that this study's grid holds
+    neither the task's force nor the target height."""
+    import html
+    import re
+    import sys
+    from pathlib import Path
+
+    from fatigue_dhm_ros import cli
+
+    sys.path.insert(0, str(Path(__file__).parent / "tools"))
+    from browser_check import check_page, find_browser
+
+    study, out, summary, bags = study_dir
+    page_path = tmp_path / "study.html"
+    assert cli.main(["report", str(out), "--out", str(page_path)]) == 0
+    page = html.unescape(page_path.read_text(encoding="utf-8"))
+    heads = re.findall(r"<h[23]>([^<]+)</h[23]>", page)
+    assert heads[:2] == ["Verdict", "What would change it"]
+    assert "Early against late cycles (4 runs)" in heads
+    assert "At matched exertion: the cycle at Borg 2 against the cycle at Borg 8" in heads
+    env = summary["envelopes"]["exertion_cycles"]
+    assert f"{env['runs']} runs reach Borg CR-10 8 and are compared; {env['runs_not_reaching']} do not" in page
+    for title in ("Early against late", "Borg 2 against 8"):
+        for what in ("right-arm and trunk angles", "shoulder and elbow torque commands", "right-hand path"):
+            assert f'alt="{title}: {what}' in page, (title, what)
+    assert "The task's force at which 90 % keep the task up for 12.5 s: not in this study's grid" in page
+    assert "The target height at which 90 % keep the task up for 12.5 s: not in this study's grid" in page
+    assert "fatigue.imposed.load = 0.55" in page                 # the other gridded parameter, share per value
+    browser = find_browser()
+    if browser is not None:
+        res = check_page(page_path, browser)
+        assert res["images"] >= 13 and res["decoded"] == res["images"] and res["console"] == []

@@ -15,7 +15,8 @@ At matched exertion (:func:`exertion_cycle_envelopes`): in runs with the Borg CR
 (signals ``exertion``, core/exertion.py), per run the cycle compared at Borg 2 and at Borg 8
 is the one the single-run analysis compares (core/task_analysis.py
 :func:`matched_exertion_cycles`: the complete cycle during which the level is first reached,
-or the last complete one before it), time-normalised the same way; the bands are over the
+or the last complete one before it; cycle 0, from the initial posture, is left out as for
+early and late: a level reached in it is compared on cycle 1), time-normalised the same way; the bands are over the
 runs that reach Borg 8 (so both levels are compared on the same operators), and the runs
 that do not are counted.
 """
@@ -66,8 +67,8 @@ def _bands(curves: Sequence[np.ndarray]) -> dict[str, np.ndarray]:
     return {f"p{q}": p[i] for i, q in enumerate(PERCENTILES)}
 
 
-def run_exertion_cycles(signals: Mapping[str, np.ndarray], levels: Sequence[float] = EXERTION_LEVELS
-                        ) -> dict[str, Any] | None:
+def run_exertion_cycles(signals: Mapping[str, np.ndarray], levels: Sequence[float] = EXERTION_LEVELS,
+                        skip: int = 1) -> dict[str, Any] | None:
     """Per run, at each Borg level: {level key: {"cycle", "reached_s", angle, moment, hand:
     (points, ...)} or None (not reached)}; None when the run has no task state or no exertion."""
     ts, borg = signals.get("task_state"), signals.get("exertion")
@@ -79,7 +80,7 @@ def run_exertion_cycles(signals: Mapping[str, np.ndarray], levels: Sequence[floa
     exact = dict(zip(np.asarray(signals.get("exertion_levels", ()), dtype=float).tolist(),
                      np.asarray(signals.get("exertion_reached_s", ()), dtype=float).tolist()))
     out: dict[str, Any] = {}
-    for level, m in matched_exertion_cycles(segments, borg, levels).items():
+    for level, m in matched_exertion_cycles(segments, borg, levels, skip).items():
         if m is None:
             out[level_key(level)] = None
             continue
@@ -91,11 +92,11 @@ def run_exertion_cycles(signals: Mapping[str, np.ndarray], levels: Sequence[floa
 
 
 def exertion_cycle_envelopes(signals: Sequence[Mapping[str, np.ndarray]],
-                             levels: Sequence[float] = EXERTION_LEVELS) -> dict[str, Any]:
+                             levels: Sequence[float] = EXERTION_LEVELS, skip: int = 1) -> dict[str, Any]:
     """Percentile bands over the runs that reach every level of their cycle at each level
     ({} when no run has exertion and cycles): {"percent", "levels", "runs", "runs_without_exertion",
     "runs_not_reaching", level key: {"cycles", "reached_s": per run, angle|moment|hand: bands}}."""
-    per_run = [run_exertion_cycles(s, levels) for s in signals]
+    per_run = [run_exertion_cycles(s, levels, skip) for s in signals]
     have = [m for m in per_run if m is not None]
     if not have:
         return {}
@@ -165,8 +166,9 @@ def exertion_envelope_json(env: Mapping[str, Any]) -> dict[str, Any]:
         "runs_not_reaching": env["runs_not_reaching"], "levels": env["levels"],
         "percent": np.round(env["percent"], 6).tolist(),
         "over": ("runs that reach every level: per run the complete cycle during which its smoothed Borg CR-10 "
-                 "first reaches the level (or the last complete one before it), on 0-100 % of its duration; "
-                 "then percentiles over the runs"),
+                 "first reaches the level (or the last complete one before it; cycle 0, from the initial "
+                 "posture, is left out: a level reached in it is compared on cycle 1), on 0-100 % of its "
+                 "duration; then percentiles over the runs"),
         "units": dict(UNITS)}
     for k in keys:
         if k in env:

@@ -8,12 +8,14 @@ all runs; ``capable_by_grid`` per grid point when the study has a grid) and
 operators.csv. Runs stop at different times; each is used up to its own end.
 
 :func:`grid_capable` answers "at which value of a gridded parameter (a force, a target
-height) do 90 % of the operators keep the task up for a chosen duration".
+height) do 90 % of the operators keep the task up for a chosen duration"; :func:`levers`
+picks the task's force and target height out of it, or says the grid lacks them.
 """
 
 from __future__ import annotations
 
 import json
+import re
 from typing import Any, Mapping, Sequence
 
 from .analysis import human_from_params
@@ -57,21 +59,71 @@ def study_outcome(results: Sequence[Mapping[str, Any]], signals: Sequence[Mappin
     return {"stops": stops, "compensations": comps, "summary": summary}
 
 
+def _number(v: Any) -> bool:
+    return isinstance(v, (int, float)) and not isinstance(v, bool)
+
+
+def _grid_numbers(values: Sequence[Any]) -> tuple[dict[str, float], str | None] | None:
+    """{repr of a gridded value: the number it stands for}, and the component taken: the
+    value itself when numeric, the z of 3-vectors that differ in z only (a target's
+    ``offset``: its height); None for other values."""
+    if all(_number(v) for v in values):
+        return {json.dumps(v): float(v) for v in values}, None
+    if all(isinstance(v, list) and len(v) == 3 and all(_number(x) for x in v) for v in values) \
+            and len({(v[0], v[1]) for v in values}) == 1:
+        return {json.dumps(v): float(v[2]) for v in values}, "z"
+    return None
+
+
 def grid_capable(grids: Mapping[str, Mapping[str, Any]], stops: Sequence[OperatorStop], duration_s: float,
                  level: float = 0.9) -> dict[str, Any]:
-    """For each gridded parameter with numeric values (``grids``: {run id: grid point}): the
-    share capable at ``duration_s`` at each value (the other grid parameters pooled) and the
+    """For each gridded parameter with numeric values, or with 3-vectors that differ in z
+    only (``component`` 'z': a target's height), (``grids``: {run id: grid point}): the share
+    capable at ``duration_s`` at each value (the other grid parameters pooled) and the
     values at which at least ``level`` reach it ({parameter: {values: [[value, share]],
-    reaching: [values], level, duration_s}})."""
+    reaching: [values], level, duration_s, component}})."""
     out: dict[str, Any] = {}
     for key in sorted({k for g in grids.values() for k in g}):
-        values = sorted({g[key] for g in grids.values() if isinstance(g.get(key), (int, float))})
-        if len(values) < 2:
+        given = [g[key] for g in grids.values() if key in g]
+        numbers = _grid_numbers(given)
+        if numbers is None or len(set(numbers[0].values())) < 2:
             continue
+        of, component = numbers
         rows = []
-        for v in values:
-            at = [s for s in stops if grids.get(s.run, {}).get(key) == v]
+        for v in sorted(set(of.values())):
+            at = [s for s in stops if key in grids.get(s.run, {}) and of[json.dumps(grids[s.run][key])] == v]
             rows.append([v, share_at(kaplan_meier([s.time_s for s in at], [s.stopped for s in at]), duration_s)])
         out[key] = {"values": rows, "reaching": [v for v, sh in rows if sh >= level], "level": level,
-                    "duration_s": duration_s}
+                    "duration_s": duration_s, "component": component}
+    return out
+
+
+LEVERS = (
+    # name, what, the grid keys that set it, unit, the key to grid
+    ("force", "the task's force", re.compile(r"^task\.[^.]+\.force\.magnitude$"), "N",
+     "task.<phase>.force.magnitude"),
+    ("target_height", "the target height", re.compile(r"^task\.[^.]+\.[^.]+\.(scaled_)?offset$"), "m",
+     "task.<phase>.<frame task>.offset or scaled_offset (its z)"),
+)
+"""The task parameters whose grid answers "at which value do 90 % reach a chosen duration"."""
+
+
+def levers(by_grid: Mapping[str, Mapping[str, Any]], duration_s: float, level: float = 0.9) -> dict[str, Any]:
+    """What would change the verdict, from :func:`grid_capable`'s ``by_grid``: for the task's
+    force and the target height, whether the study's grid holds it and, when it does, per
+    gridded key the share at each value and the values at which ``level`` reach ``duration_s``;
+    for the force also ``limit``, the largest force up to which every gridded force reaches
+    it (None: not even the smallest), as the share falls with the force."""
+    out: dict[str, Any] = {}
+    for name, what, pattern, unit, hint in LEVERS:
+        keys = [k for k in by_grid if pattern.match(k) and (name != "target_height" or by_grid[k]["component"])]
+        entry: dict[str, Any] = {"what": what, "unit": unit, "in_grid": bool(keys), "duration_s": duration_s,
+                                 "level": level, "grid_key": hint, "keys": {}}
+        for k in keys:
+            g = dict(by_grid[k], unit="× the target's scale (e.g. arm length)" if k.endswith("scaled_offset") else unit)
+            if name == "force":
+                short = next((i for i, (_, sh) in enumerate(g["values"]) if sh < level), len(g["values"]))
+                g["limit"] = g["values"][short - 1][0] if short else None
+            entry["keys"][k] = g
+        out[name] = entry
     return out

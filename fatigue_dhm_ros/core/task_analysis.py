@@ -256,16 +256,18 @@ def exertion_cycles(segments: Sequence[Mapping[str, Any]], borg: np.ndarray,
 
 
 def matched_exertion_cycles(segments: Sequence[Mapping[str, Any]], borg: np.ndarray,
-                            levels=None) -> dict[float, dict[str, int] | None]:
+                            levels=None, skip: int = 0) -> dict[float, dict[str, int] | None]:
     """The complete cycle compared at each Borg level (default 2, 5, 8): {level: {``position``
     (in the complete segments, in order), ``cycle`` (its number), ``reached_in_cycle``,
     ``reached_index`` (first sample at or above the level)}}, None for a level not reached.
 
     The cycle is the one during which the level is first reached (:func:`exertion_cycles`)
     or, when that cycle is unfinished (the exertion stop ends the run in the cycle that
-    reaches its threshold), the last complete cycle before it. Used by the single-run
-    analysis (tools/task_report.py) and the study's envelopes at matched exertion
-    (core/cycle_envelopes.py)."""
+    reaches its threshold), the last complete cycle before it. ``skip``: the first complete
+    cycles not compared (cycle 0 starts from the initial posture, as in
+    :func:`early_late_cycles`); a level reached in one of them is compared on the first
+    cycle after them. Used by the single-run analysis (tools/task_report.py, skip 0) and the
+    study's envelopes at matched exertion (core/cycle_envelopes.py, skip 1)."""
     from .exertion import BORG_LEVELS, first_reaching
 
     borg = np.asarray(borg, dtype=float)
@@ -275,6 +277,8 @@ def matched_exertion_cycles(segments: Sequence[Mapping[str, Any]], borg: np.ndar
     for level, pos in exertion_cycles(segments, borg, levels).items():
         reached = None if pos is None else segments[pos]["cycle"]
         done = [i for i, seg in enumerate(complete) if reached is not None and seg["cycle"] <= reached]
+        if skip:
+            done = ([i for i in done if i >= skip] or [skip]) if reached is not None and len(complete) > skip else []
         out[level] = None if not done else {"position": done[-1], "cycle": complete[done[-1]]["cycle"],
                                             "reached_in_cycle": reached, "reached_index": first[level]}
     return out

@@ -95,7 +95,7 @@ def study_stops(study_dir: Path):
 
 def capable_report(study_dir: Path, at: float | None = None, resamples: int | None = None, seed: int = 0) -> dict:
     from ..core.capable import N_RESAMPLES, capable_summary, kaplan_meier, share_at, time_to_stop_stats
-    from ..core.study_outcome import grid_capable
+    from ..core.study_outcome import grid_capable, levers
 
     doc, stops = study_stops(study_dir)
     n = N_RESAMPLES if resamples is None else resamples
@@ -108,6 +108,7 @@ def capable_report(study_dir: Path, at: float | None = None, resamples: int | No
     by_grid = grid_capable(grids, stops, at)
     if by_grid:
         out["grid"] = by_grid
+    out["levers"] = levers(by_grid, at)
     excluded = [r["id"] for r in doc["runs"] if r.get("status") != "ok"]
     out["excluded_runs"] = excluded
     return out
@@ -148,6 +149,9 @@ def text_report(rep: dict) -> str:
         reach = ", ".join(f"{v:g}" for v in g["reaching"]) or "none"
         lines.append(f"grid {key}, share capable at {g['duration_s']:.0f} s: {vals}; "
                      f"{100 * g['level']:g} % reach it at: {reach}")
+    from .report_verdict import lever_lines
+
+    lines += [f"what would change it: {x}" for x in lever_lines(rep["levers"])]
     lines.append("curve (time s: share capable):")
     c = rep["curve"]
     lines += [f"  {t:9.2f}  {100 * s:5.1f} %" for t, s in zip(c["time_s"], c["share"])]

@@ -621,8 +621,8 @@ def report_study_dir(study: Path, tmp: Path, at: float | None = None) -> str:
     worst = next((r for r in runs if r["result"]["id"] == first), runs[0])
     w = worst["run"]
     head_sections = [
-        _verdict_block(rv.study_verdict(rep, end_levels, limiting), rv.study_changes(rep, rep.get("grid")),
-                       _study_caveats(runs, limiting)),
+        _verdict_block(rv.study_verdict(rep, end_levels, limiting),
+                       rv.study_changes(rep, rep.get("grid"), rep.get("levers")), _study_caveats(runs, limiting)),
         _capable_section(rep, doc, tmp),
         _stick_section(human_from_params(w.params), w.times, w.q, w.base, w.task_state, tmp,
                        f"the first operator to stop ({rv.operator_text(w.params)})")]

@@ -178,17 +178,49 @@ def study_verdict(capable: Mapping[str, Any], end_levels: Sequence[int],
     return out
 
 
-def study_changes(capable: Mapping[str, Any], grid: Mapping[str, Any] | None) -> list[str]:
+def _value(v: float, unit: str) -> str:
+    return f"{v:g} {unit}" if unit in ("N", "m") else f"{v:g} ({unit})"
+
+
+def lever_lines(lv: dict) -> list[str]:
+    """One sentence per lever of core/study_outcome.py ``levers``: the force (the largest
+    gridded value at which the level still reaches the duration) and the target height (the
+    gridded heights at which it does), or 'not in this study's grid'."""
+    out = []
+    for name, e in lv.items():
+        pct, dur = f"{100 * e['level']:g} %", minutes(e["duration_s"])
+        if not e["in_grid"]:
+            out.append(f"{e['what']} at which {pct} keep the task up for {dur}: not in this study's grid "
+                       f"(a study.grid over {e['grid_key']} would give it)")
+            continue
+        for key, g in e["keys"].items():
+            shares = ", ".join(f"{_value(v, g['unit'])}: {100 * sh:.0f} %" for v, sh in g["values"])
+            if name == "force":
+                verdict = (f"up to {_value(g['limit'], g['unit'])}" if g["limit"] is not None else
+                           f"none of the grid's forces (the smallest, {_value(g['values'][0][0], g['unit'])}, "
+                           "is already too much)")
+            else:
+                verdict = (", ".join(_value(v, g["unit"]) for v in g["reaching"]) if g["reaching"]
+                           else "none of the grid's heights")
+            out.append(f"{e['what']} at which {pct} keep the task up for {dur}, by the grid of {key}"
+                       f"{' (its z)' if g.get('component') else ''}: {verdict}; share capable per value: {shares}")
+    return out
+
+
+def study_changes(capable: Mapping[str, Any], grid: Mapping[str, Any] | None,
+                  levers: Mapping[str, Any] | None = None) -> list[str]:
+    """The 5th-percentile operator's maximum duration; the force and the target height at
+    which 90 % reach the chosen duration, or that the grid lacks them (``levers``:
+    core/study_outcome.py's); the share per value of every other gridded parameter."""
     longest = capable["longest_run_s"]
     out = [f"The task's maximum duration for the 5th-percentile operator (95 % of the population still capable): "
            f"{_threshold(capable['p5_operator_s'], longest)}."]
-    for key, g in (grid or {}).items():
+    out += [x[0].upper() + x[1:] + "." for x in lever_lines(levers or {})]
+    lever_keys = {k for e in (levers or {}).values() for k in e["keys"]}
+    for key, g in ((k, g) for k, g in (grid or {}).items() if k not in lever_keys):
         vals = "; ".join(f"{key} = {v:g}: {100 * sh:.0f} %" for v, sh in g["values"])
         reach = ", ".join(f"{v:g}" for v in g["reaching"])
         out.append(f"Share capable at {minutes(g['duration_s'])} per value of the grid ({vals}): "
                    + (f"{100 * g['level']:g} % reach it at {key} = {reach}." if reach else
                       f"no value of the grid lets {100 * g['level']:g} % reach it."))
-    if not grid:
-        out.append("A study grid over the task's force or target height (study.grid.task.*) would say at which "
-                   "value 90 % reach a chosen duration.")
     return out
