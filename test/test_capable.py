@@ -183,3 +183,25 @@ def test_the_verdict_says_what_would_change_it_or_that_the_grid_lacks_it():
     bare = " ".join(study_changes(cap, {}, levers({}, 600.0)))
     assert "The task's force at which 90 % keep the task up for 10.0 min (600 s): not in this study's grid" in bare
     assert "The target height at which 90 % keep the task up for 10.0 min (600 s): not in this study's grid" in bare
+
+
+def test_a_study_grid_of_target_heights_is_read_as_heights(tmp_path):
+    """A grid over a target's scaled_offset whose values differ in z only is a target-height
+    lever (the loader accepts vector grid values; no simulation)."""
+    from fatigue_dhm_ros.core.study import load_study
+    from fatigue_dhm_ros.core.study_outcome import grid_capable, levers
+
+    path = tmp_path / "heights.yaml"
+    path.write_text("/**:\n  ros__parameters:\n    study:\n      base: fuller_reaching.yaml\n"
+                    "      duration: 4.0\n      population: {source: presets, presets: [male-p50, female-p50]}\n"
+                    "      grid:\n        task:\n          distal:\n"
+                    "            hand_r: {scaled_offset: [[0.9, 0.0, 0.0], [0.9, 0.0, 0.1]]}\n")
+    study = load_study(path)
+    grids = {r.id: r.grid for r in study.runs}
+    assert sorted(g["task.distal.hand_r.scaled_offset"][2] for g in grids.values()) == [0.0, 0.0, 0.1, 0.1]
+    stops = [OperatorStop(r.id, 2.0 if r.grid["task.distal.hand_r.scaled_offset"][2] > 0 else 4.0,
+                          r.grid["task.distal.hand_r.scaled_offset"][2] > 0, "x") for r in study.runs]
+    lv = levers(grid_capable(grids, stops, 4.0), 4.0)["target_height"]
+    key = lv["keys"]["task.distal.hand_r.scaled_offset"]
+    assert lv["in_grid"] and key["values"] == [[0.0, 1.0], [0.1, 0.0]] and key["reaching"] == [0.0]
+    assert "scale" in key["unit"]

@@ -120,7 +120,7 @@ def levers(by_grid: Mapping[str, Mapping[str, Any]], duration_s: float, level: f
         entry: dict[str, Any] = {"what": what, "unit": unit, "in_grid": bool(keys), "duration_s": duration_s,
                                  "level": level, "grid_key": hint, "keys": {}}
         for k in keys:
-            g = dict(by_grid[k], unit="× the target's scale (e.g. arm length)" if k.endswith("scaled_offset") else unit)
+            g = dict(by_grid[k], unit="× the target's scale" if k.endswith("scaled_offset") else unit)
             if name == "force":
                 short = next((i for i, (_, sh) in enumerate(g["values"]) if sh < level), len(g["values"]))
                 g["limit"] = g["values"][short - 1][0] if short else None

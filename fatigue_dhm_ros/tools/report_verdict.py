@@ -179,7 +179,7 @@ def study_verdict(capable: Mapping[str, Any], end_levels: Sequence[int],
 
 
 def _value(v: float, unit: str) -> str:
-    return f"{v:g} {unit}" if unit in ("N", "m") else f"{v:g} ({unit})"
+    return f"{v:g} {unit}"
 
 
 def lever_lines(lv: dict) -> list[str]:
