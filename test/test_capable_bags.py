@@ -47,7 +47,7 @@ def bags(tmp_path):
     write_exertion_bag(d / "a", ramp(32, 30))                     # Borg 8 at step 30: stops at 0.31 s
     write_exertion_bag(d / "b", ramp(82, 80))                     # Borg 8 at step 80: stops at 0.81 s
     write_exertion_bag(d / "c", ramp(50, None))                   # never: censored at its end, 0.50 s
-    write_exertion_bag(d / "d", ramp(40, None),                   # the task's own stop: 0.40 s
+    write_exertion_bag(d / "d", ramp(40, None), {"human.preset": "male-p50"},   # the task's own stop: 0.40 s
                        task_stop={"steps": 40, "reason": "exhaustion: the target was missed"})
     return d
 
@@ -58,7 +58,7 @@ def test_bags_give_the_hand_computed_curve(bags):
     assert {k: (round(s["time_s"], 12), s["stopped"]) for k, s in stops.items()} == {
         "a": (0.31, True), "b": (0.81, True), "c": (0.5, False), "d": (0.4, True)}
     assert stops["a"]["reason"].startswith("exertion") and stops["d"]["reason"].startswith("exhaustion")
-    assert stops["a"]["sex"] == "female"
+    assert stops["a"]["sex"] == "female" and stops["d"]["sex"] == "male" and stops["d"]["operator"] == "male-p50"
     # by hand: 0.31 s: 1 of 4 at risk stops, 3/4; 0.40 s: 1 of 3, 3/4 · 2/3 = 1/2; (0.50 s censored)
     # 0.81 s: 1 of 1, 0
     np.testing.assert_allclose(rep["curve"]["time_s"], [0.0, 0.31, 0.40, 0.81], atol=1e-12)

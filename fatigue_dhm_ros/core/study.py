@@ -627,6 +627,7 @@ def bag_record(bag_path: str | Path) -> tuple[dict, dict]:
     (``time``, ``exertion``). BagError naming the bag when it has no /dhm/exertion (recorded
     without the exertion proxy) or no message on it."""
     from .. import messages
+    from .anthropometry import ANSUR_II_PRESETS
     from .bag import BagError, open_bag
     from .params import ParamReader, sim_dt
     from .rundata import RunDataError, parse_metadata
@@ -653,8 +654,10 @@ def bag_record(bag_path: str | Path) -> tuple[dict, dict]:
     order = np.argsort(cols.steps, kind="stable")
     steps, borg = cols.steps[order], cols.array[order, 0]
     task_stop = meta.get("task_stop") if isinstance(meta.get("task_stop"), dict) else None
+    preset = params.get("human.preset")
     op = meta.get("operator") if isinstance(meta.get("operator"), dict) else {
-        "sex": params.get("human.sex", ""), "preset": params.get("human.preset", ""), "id": path.name}
+        "sex": ANSUR_II_PRESETS[preset][3] if preset in ANSUR_II_PRESETS else params.get("human.sex", ""),
+        "preset": preset or "", "id": path.name}
     grid = meta.get("study_grid") if isinstance(meta.get("study_grid"), dict) else {}
     result = {"id": str(meta.get("study_run") or path.name), "params": params, "operator": op, "grid": grid,
               "sim_time_s": (int(steps[-1]) + 1) * dt,
