@@ -76,11 +76,13 @@ def exertion_stop(times: np.ndarray, exertion: np.ndarray, threshold: float = BO
 
 
 def operator_stop(run: str, end_s: float, task_stop_reason: str | None, *, sex: str = "", operator: str = "",
-                  exertion: tuple[np.ndarray, np.ndarray] | None = None) -> OperatorStop:
+                  exertion: tuple[np.ndarray, np.ndarray] | None = None,
+                  exertion_at: float | None = None) -> OperatorStop:
     """The stop of one run that ended at ``end_s``: by the task's stop criterion when
     ``task_stop_reason`` is given, else right-censored at its end; an ``exertion`` series
-    (times, Borg CR-10) that reaches :data:`BORG_STOP` earlier stops it there."""
-    at = exertion_stop(*exertion) if exertion is not None else None
+    (times, Borg CR-10) that reaches :data:`BORG_STOP` earlier stops it there, as does
+    ``exertion_at`` (the time it reached it, when known without a series)."""
+    at = exertion_stop(*exertion) if exertion is not None else exertion_at
     if at is not None and (task_stop_reason is None or at < end_s):
         return OperatorStop(run, at, True, f"exertion: Borg CR-10 reached {BORG_STOP:g}", sex, operator)
     if task_stop_reason is not None:
@@ -169,7 +171,10 @@ def _pct(level: float) -> str:
 
 def capable_summary(stops: Sequence[OperatorStop], *, levels: Sequence[float] = LEVELS, n_resamples: int = N_RESAMPLES,
                     seed: int = 0, confidence: float = CONFIDENCE) -> dict[str, Any]:
-    """The JSON of percent capable over time (docs/reference/study-format.md ``capable``)."""
+    """The JSON of percent capable over time (docs/reference/study-format.md ``capable``).
+    The stops are taken in order of time and run id, so the same runs give the same
+    bootstrap intervals in whatever order they come (a study's runs, its bags)."""
+    stops = sorted(stops, key=lambda s: (s.time_s, s.run))
     times, stopped = _arrays(stops)
     curve = kaplan_meier(times, stopped)
     all_levels = sorted({*levels, P5_LEVEL}, reverse=True)
