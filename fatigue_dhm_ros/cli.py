@@ -17,8 +17,8 @@ import os
 import signal
 import sys
 
-from fatigue_dhm_ros.errors import FatigueDHMError
-from fatigue_dhm_ros.threads import single_threaded_blas
+from .errors import FatigueDHMError
+from .threads import single_threaded_blas
 
 single_threaded_blas()   # before the tools import numpy (and for the nodes the launcher starts)
 

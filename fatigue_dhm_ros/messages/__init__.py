@@ -14,8 +14,8 @@ Every name is importable from ``fatigue_dhm_ros.messages``. Text formatting for 
 echo`` is a tool's concern, in ``tools/message_text.py``: this package imports nothing above it.
 """
 
-from fatigue_dhm_ros.messages.columns import ArrayColumns, JointStateColumns, decode_columns
-from fatigue_dhm_ros.messages.contract import (
+from .columns import ArrayColumns, JointStateColumns, decode_columns
+from .contract import (
     ARRAY_TYPE,
     BASE_STATE,
     CLOCK,
@@ -55,7 +55,7 @@ from fatigue_dhm_ros.messages.contract import (
     step_topics,
     time_to_ns,
 )
-from fatigue_dhm_ros.messages.ros import (
+from .ros import (
     array_layout,
     cdr_length,
     encode_array,
@@ -66,7 +66,7 @@ from fatigue_dhm_ros.messages.ros import (
     serialize,
     step_messages,
 )
-from fatigue_dhm_ros.messages.validation import (
+from .validation import (
     COMPARTMENT_TOLERANCE,
     JointStateData,
     MessageError,
@@ -81,7 +81,7 @@ from fatigue_dhm_ros.messages.validation import (
     decode_wrench_input,
     step_of,
 )
-from fatigue_dhm_ros.messages.wire import (
+from .wire import (
     cdr_array,
     cdr_clock,
     cdr_joint_state,

@@ -14,7 +14,7 @@ from __future__ import annotations
 
 import struct
 
-from fatigue_dhm_ros.messages.validation import MessageError
+from .validation import MessageError
 
 BUNDLE_TYPE = "std_msgs/msg/UInt8MultiArray"
 _LE = b"\x00\x01\x00\x00"

@@ -30,8 +30,8 @@ from typing import Sequence
 
 import numpy as np
 
-from fatigue_dhm_ros.core.model.names import COORDINATES
-from fatigue_dhm_ros.messages.contract import (
+from ..core.model.names import COORDINATES
+from .contract import (
     ARRAY_TYPE,
     DATA_OFFSET,
     FATIGUE_STATE,
@@ -40,14 +40,14 @@ from fatigue_dhm_ros.messages.contract import (
     NONNEGATIVE,
     SPECS,
 )
-from fatigue_dhm_ros.messages.validation import (
+from .validation import (
     COMPARTMENT_TOLERANCE,
     JointStateData,
     MessageError,
     decode,
     decode_array,
 )
-from fatigue_dhm_ros.messages.wire import (
+from .wire import (
     CdrTemplate,
     _deserialize,
     array_template,

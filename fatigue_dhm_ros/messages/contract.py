@@ -17,14 +17,14 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-from fatigue_dhm_ros.core.config.namespace import (
+from ..core.config.namespace import (
     NAMESPACE,  # noqa: F401
     contract_name,  # noqa: F401
     frame_prefix,  # noqa: F401
     in_namespace,  # noqa: F401
     relative_name,  # noqa: F401
 )
-from fatigue_dhm_ros.core.model import names
+from ..core.model import names
 
 CLOCK = "/clock"
 JOINT_STATES = "/dhm/joint_states"

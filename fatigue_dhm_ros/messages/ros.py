@@ -13,11 +13,10 @@ from typing import Any, Sequence
 
 import numpy as np
 
-from fatigue_dhm_ros.core.model.names import COORDINATES
-from fatigue_dhm_ros.messages.contract import DATA_OFFSET, JOINT_STATE_FIELDS, row_major, sec_nsec, step_topics
-from fatigue_dhm_ros.messages.validation import MessageError, array_layout_check, array_spec
-
+from ..core.model.names import COORDINATES
+from .contract import DATA_OFFSET, JOINT_STATE_FIELDS, row_major, sec_nsec, step_topics
 from .types import typestore
+from .validation import MessageError, array_layout_check, array_spec
 
 
 def _stamp(t: float):

@@ -16,9 +16,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from fatigue_dhm_ros.core.model.names import SIDES
-from fatigue_dhm_ros.core.viz.scene import SceneFrame
-from fatigue_dhm_ros.messages.contract import (
+from ..core.model.names import SIDES
+from ..core.viz.scene import Scene, SceneFrame
+from .contract import (
     EXTERNAL_WRENCH_OF,
     FOOT_WRENCH,
     MARKER_ARRAY_TYPE,
@@ -29,12 +29,9 @@ from fatigue_dhm_ros.messages.contract import (
     WRENCH_STAMPED_TYPE,
     in_namespace,
 )
-from fatigue_dhm_ros.messages.contract import MARKERS as MARKERS_TOPIC
-from fatigue_dhm_ros.messages.contract import TF as TF_TOPIC
-from fatigue_dhm_ros.messages.types import typestore
-
-from ..core.viz.scene import Scene
-from .types import latched_qos
+from .contract import MARKERS as MARKERS_TOPIC
+from .contract import TF as TF_TOPIC
+from .types import latched_qos, typestore
 from .wire import decode_cdr
 
 STRING, TF, MARKERS, WRENCH = STRING_TYPE, TF_TYPE, MARKER_ARRAY_TYPE, WRENCH_STAMPED_TYPE

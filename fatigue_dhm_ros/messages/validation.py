@@ -14,9 +14,9 @@ from typing import NamedTuple, Sequence
 
 import numpy as np
 
-from fatigue_dhm_ros.core.model.names import COORDINATES
-from fatigue_dhm_ros.errors import FatigueDHMError
-from fatigue_dhm_ros.messages.contract import (
+from ..core.model.names import COORDINATES
+from ..errors import FatigueDHMError
+from .contract import (
     CLOCK,
     CLOCK_TYPE,
     DATA_OFFSET,

@@ -26,8 +26,8 @@ from typing import Sequence
 
 import numpy as np
 
-from fatigue_dhm_ros.core.model.names import COORDINATES
-from fatigue_dhm_ros.messages.contract import (
+from ..core.model.names import COORDINATES
+from .contract import (
     ARRAY_TYPE,
     CLOCK_TYPE,
     DATA_OFFSET,
@@ -41,8 +41,9 @@ from fatigue_dhm_ros.messages.contract import (
     step_topics,
     time_to_ns,
 )
-from fatigue_dhm_ros.messages.ros import joint_values, stamped_data
-from fatigue_dhm_ros.messages.validation import (
+from .ros import joint_values, stamped_data
+from .types import typestore
+from .validation import (
     JointStateData,
     MessageError,
     array_layout_check,
@@ -54,8 +55,6 @@ from fatigue_dhm_ros.messages.validation import (
     expected_shape,
     seconds_of,
 )
-
-from .types import typestore
 
 LITTLE, BIG = "<", ">"
 

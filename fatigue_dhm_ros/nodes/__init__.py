@@ -1,5 +1,5 @@
 """The rclpy nodes of the loop and the recorder (one process each, or composed)."""
 
-from fatigue_dhm_ros.threads import single_threaded_blas
+from ..threads import single_threaded_blas
 
 single_threaded_blas()   # before any node module imports numpy

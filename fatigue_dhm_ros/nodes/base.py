@@ -68,15 +68,15 @@ from rclpy.signals import SignalHandlerOptions
 from rclpy.task import Future
 from std_msgs.msg import String
 
-from fatigue_dhm_ros import messages
-from fatigue_dhm_ros.core.config.params import RecordingParams
-from fatigue_dhm_ros.core.model.exertion import exertion_on
-from fatigue_dhm_ros.core.runtime.config_tree import ScenarioConfig
-from fatigue_dhm_ros.errors import FatigueDHMError, RunError
-from fatigue_dhm_ros.messages.bundle import BUNDLE_TYPE, unpack_bundle
-from fatigue_dhm_ros.messages.contract import NAMESPACE, frame_prefix, relative_name
-from fatigue_dhm_ros.node_list import LAUNCHER_PID_ENV, RECORDER, STAGE_NODES, VIEWER
-from fatigue_dhm_ros.nodes.declared import AUTO_PARAMS, declare_read
+from .. import messages
+from ..core.config.params import RecordingParams
+from ..core.model.exertion import exertion_on
+from ..core.runtime.config_tree import ScenarioConfig
+from ..errors import FatigueDHMError, RunError
+from ..messages.bundle import BUNDLE_TYPE, unpack_bundle
+from ..messages.contract import NAMESPACE, frame_prefix, relative_name
+from ..node_list import LAUNCHER_PID_ENV, RECORDER, STAGE_NODES, VIEWER
+from .declared import AUTO_PARAMS, declare_read
 
 READY = "/dhm/ready"
 READY_QOS = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE,

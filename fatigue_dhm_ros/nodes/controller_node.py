@@ -23,10 +23,10 @@ constrained node's, which remembers τ_max(f) of its own last bounded solve.
 
 from __future__ import annotations
 
-from fatigue_dhm_ros import messages
-from fatigue_dhm_ros.core.runtime.scenario import Scenario
-from fatigue_dhm_ros.core.runtime.stages import StepController
-from fatigue_dhm_ros.nodes.base import LoopNode
+from .. import messages
+from ..core.runtime.scenario import Scenario
+from ..core.runtime.stages import StepController
+from .base import LoopNode
 
 STATE_INPUTS = (messages.JOINT_STATES, messages.BASE_STATE, messages.EXTERNAL_WRENCH)
 BOUNDS_INPUT = messages.FATIGUED_MAX_TORQUE

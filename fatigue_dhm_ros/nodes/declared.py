@@ -16,10 +16,10 @@ from typing import Any
 
 from rcl_interfaces.msg import FloatingPointRange, IntegerRange, ParameterDescriptor
 
-from fatigue_dhm_ros.core.config.param_docs import DIMENSIONLESS
-from fatigue_dhm_ros.core.config.params import ReadKey, RecordingParams
-from fatigue_dhm_ros.core.runtime.config_tree import documented as documented_read
-from fatigue_dhm_ros.core.runtime.param_reference import KIND_TEXT
+from ..core.config.param_docs import DIMENSIONLESS
+from ..core.config.params import ReadKey, RecordingParams
+from ..core.runtime.config_tree import documented as documented_read
+from ..core.runtime.param_reference import KIND_TEXT
 
 AUTO_PARAMS = ("use_sim_time", "start_type_description_service")
 """Parameters rclpy declares itself."""

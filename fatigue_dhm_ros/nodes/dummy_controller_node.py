@@ -5,8 +5,8 @@ from __future__ import annotations
 
 import sys
 
-from fatigue_dhm_ros.nodes.base import main_for
-from fatigue_dhm_ros.nodes.controller_node import ControllerNode
+from .base import main_for
+from .controller_node import ControllerNode
 
 
 class DummyControllerNode(ControllerNode):

@@ -8,10 +8,10 @@ from __future__ import annotations
 
 import sys
 
-from fatigue_dhm_ros import messages
-from fatigue_dhm_ros.core.runtime.scenario import Scenario
-from fatigue_dhm_ros.core.runtime.stages import FatigueStage
-from fatigue_dhm_ros.nodes.base import LoopNode, main_for
+from .. import messages
+from ..core.runtime.scenario import Scenario
+from ..core.runtime.stages import FatigueStage
+from .base import LoopNode, main_for
 
 
 class FatigueNode(LoopNode):

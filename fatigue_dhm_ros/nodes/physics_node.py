@@ -32,13 +32,13 @@ from rclpy.parameter import Parameter
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
 from std_msgs.msg import String
 
-from fatigue_dhm_ros import messages
-from fatigue_dhm_ros.core.runtime.progress import Progress, binding_bounds, status_values
-from fatigue_dhm_ros.core.runtime.scenario import Scenario
-from fatigue_dhm_ros.core.runtime.stages import PhysicsStage
-from fatigue_dhm_ros.messages.bundle import pack_bundle
-from fatigue_dhm_ros.messages.contract import relative_name
-from fatigue_dhm_ros.nodes.base import (
+from .. import messages
+from ..core.runtime.progress import Progress, binding_bounds, status_values
+from ..core.runtime.scenario import Scenario
+from ..core.runtime.stages import PhysicsStage
+from ..messages.bundle import pack_bundle
+from ..messages.contract import relative_name
+from .base import (
     BOUNDS_FEED,
     LATEST_QOS,
     READY,

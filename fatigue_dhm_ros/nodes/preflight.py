@@ -12,10 +12,10 @@ from __future__ import annotations
 
 from typing import Any, Mapping
 
-from fatigue_dhm_ros.core.runtime.loop import Loop
-from fatigue_dhm_ros.core.runtime.scenario import Scenario
-from fatigue_dhm_ros.messages.scene import SceneWriter
-from fatigue_dhm_ros.nodes.base import run_graph
+from ..core.runtime.loop import Loop
+from ..core.runtime.scenario import Scenario
+from ..messages.scene import SceneWriter
+from .base import run_graph
 
 
 def check_node_params(flat: Mapping[str, Any]) -> Scenario:

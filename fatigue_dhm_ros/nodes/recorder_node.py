@@ -39,14 +39,14 @@ from functools import partial
 
 from std_msgs.msg import String
 
-from fatigue_dhm_ros import messages
-from fatigue_dhm_ros.core.bagio.bag import BagWriter
-from fatigue_dhm_ros.core.runtime.provenance import run_metadata
-from fatigue_dhm_ros.core.runtime.scenario import Scenario
-from fatigue_dhm_ros.messages.contract import NAMESPACE, relative_name
-from fatigue_dhm_ros.messages.scene import SceneWriter, StepAssembler, viewer_stamp_ns
-from fatigue_dhm_ros.messages.wire import cdr_clock_ns
-from fatigue_dhm_ros.nodes.base import READY, READY_SUB_QOS, RUN_END, LoopNode, main_for, msg_class, ready_orders
+from .. import messages
+from ..core.bagio.bag import BagWriter
+from ..core.runtime.provenance import run_metadata
+from ..core.runtime.scenario import Scenario
+from ..messages.contract import NAMESPACE, relative_name
+from ..messages.scene import SceneWriter, StepAssembler, viewer_stamp_ns
+from ..messages.wire import cdr_clock_ns
+from .base import READY, READY_SUB_QOS, RUN_END, LoopNode, main_for, msg_class, ready_orders
 
 
 class RecorderNode(LoopNode):

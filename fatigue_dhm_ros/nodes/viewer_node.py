@@ -35,12 +35,12 @@ from types import SimpleNamespace
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
 from std_msgs.msg import String
 
-from fatigue_dhm_ros import messages
-from fatigue_dhm_ros.core.runtime.scenario import Scenario
-from fatigue_dhm_ros.messages.contract import TF_TYPE, relative_name
-from fatigue_dhm_ros.messages.scene import SceneWriter
-from fatigue_dhm_ros.node_list import VIEWER
-from fatigue_dhm_ros.nodes.base import LoopNode, main_for, msg_class
+from .. import messages
+from ..core.runtime.scenario import Scenario
+from ..messages.contract import TF_TYPE, relative_name
+from ..messages.scene import SceneWriter
+from ..node_list import VIEWER
+from .base import LoopNode, main_for, msg_class
 
 LATCHED_QOS = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE, history=HistoryPolicy.KEEP_LAST,
                          durability=DurabilityPolicy.TRANSIENT_LOCAL)

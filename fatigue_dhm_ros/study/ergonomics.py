@@ -19,11 +19,9 @@ from typing import Any
 
 import numpy as np
 
-from fatigue_dhm_ros.core.analysis.ergonomics.assess import assess_run
-from fatigue_dhm_ros.core.analysis.indicators import AnalysisError
-from fatigue_dhm_ros.core.model import names
-
-from ..core.analysis.indicators import human_from_params
+from ..core.analysis.ergonomics.assess import assess_run
+from ..core.analysis.indicators import AnalysisError, human_from_params
+from ..core.model import names
 from ..core.runtime.config_tree import ScenarioConfig
 
 FORMAT = 1

@@ -13,7 +13,7 @@ import csv
 from pathlib import Path
 from typing import Any, Mapping, Sequence
 
-from fatigue_dhm_ros.core.analysis.compensations import COMPENSATIONS
+from ..core.analysis.compensations import COMPENSATIONS
 
 FIXED = ("run", "operator", "preset", "sex", "stature_m", "mass_kg", "strength_scale", "endurance_scale")
 TAIL = ("seed", "status", "time_to_stop_s", "stopped", "stop_reason", *(k for k, _, _, _ in COMPENSATIONS))

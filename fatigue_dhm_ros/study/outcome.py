@@ -18,7 +18,7 @@ import json
 import re
 from typing import Any, Mapping, Sequence
 
-from fatigue_dhm_ros.core.analysis.capable import (
+from ..core.analysis.capable import (
     LEVELS,
     N_RESAMPLES,
     OperatorStop,
@@ -27,9 +27,9 @@ from fatigue_dhm_ros.core.analysis.capable import (
     share_at,
     time_to_stop_stats,
 )
-from fatigue_dhm_ros.core.analysis.compensations import compensation_shares, reaching_side, run_compensations
-from fatigue_dhm_ros.core.analysis.indicators import human_from_params
-from fatigue_dhm_ros.study.runner import run_stop
+from ..core.analysis.compensations import compensation_shares, reaching_side, run_compensations
+from ..core.analysis.indicators import human_from_params
+from .runner import run_stop
 
 
 def _point_key(grid: Mapping[str, Any]) -> str:

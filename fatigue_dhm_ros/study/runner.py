@@ -31,10 +31,18 @@ from typing import Any, Mapping, Sequence
 
 import numpy as np
 
-from fatigue_dhm_ros.core.config.params import ParameterError, ParamReader, load_params
-from fatigue_dhm_ros.core.model import names
-from fatigue_dhm_ros.core.model.exertion import BORG_LEVELS
-from fatigue_dhm_ros.core.model.population import (
+from .. import messages
+from ..core.analysis.capable import BORG_STOP, operator_stop
+from ..core.analysis.indicators import AnalysisError, binding_onsets, body_trajectories
+from ..core.analysis.task_analysis import task_spec_from_params
+from ..core.bagio.bag import BagError, BagWriter, open_bag
+from ..core.bagio.rundata import RunDataError, parse_metadata
+from ..core.config.params import ParameterError, ParamReader, load_params, sim_dt
+from ..core.model import names
+from ..core.model.anthropometry import ANSUR_II_PRESETS
+from ..core.model.exertion import BORG_LEVELS
+from ..core.model.fatigue import FatigueConfig
+from ..core.model.population import (
     ENDURANCE_CV,
     SEX_CHOICES,
     STRENGTH_CV,
@@ -43,23 +51,13 @@ from fatigue_dhm_ros.core.model.population import (
     presets,
     sample,
 )
-from fatigue_dhm_ros.errors import FatigueDHMError
-from fatigue_dhm_ros.share import config_dir
-
-from .. import messages
-from ..core.analysis.capable import BORG_STOP, operator_stop
-from ..core.analysis.indicators import AnalysisError, binding_onsets, body_trajectories
-from ..core.analysis.task_analysis import task_spec_from_params
-from ..core.bagio.bag import BagError, BagWriter, open_bag
-from ..core.bagio.rundata import RunDataError, parse_metadata
-from ..core.config.params import sim_dt
-from ..core.model.anthropometry import ANSUR_II_PRESETS
-from ..core.model.fatigue import FatigueConfig
 from ..core.runtime.loop import Loop
 from ..core.runtime.provenance import run_metadata, software
 from ..core.runtime.scenario import Scenario
 from ..core.simulation.motor_noise import MotorNoiseConfig
 from ..core.simulation.physics import SimulationDivergedError
+from ..errors import FatigueDHMError
+from ..share import config_dir
 
 PREFIX = "study"
 CONFIG_DIR = config_dir()

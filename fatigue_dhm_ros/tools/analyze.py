@@ -53,9 +53,9 @@ from pathlib import Path
 
 import numpy as np
 
-from fatigue_dhm_ros.core.analysis import decimate
-from fatigue_dhm_ros.core.analysis import indicators as analysis
-from fatigue_dhm_ros.core.model import names
+from ..core.analysis import decimate
+from ..core.analysis import indicators as analysis
+from ..core.model import names
 
 FALLBACK_FATIGUED = ("arm_add_r",)
 """Plotted in the fatigue figures when no coordinate fatigued (the shoulder is the task's target)."""
@@ -225,7 +225,7 @@ def plot_trajectory(times, pts, name, path, written):
 def analyze(bag: str | Path, out: str | Path, window: float | None = None, kinematics: bool = True,
             mot: bool = False, min_bind_steps: int = 1) -> tuple[dict, list[Path]]:
     """Load ``bag``, write ``out/summary.json`` and the plots; return (summary, files written)."""
-    from fatigue_dhm_ros.core.bagio.rundata import load_run
+    from ..core.bagio.rundata import load_run
 
     return analyze_run(load_run(bag), out, window, kinematics, mot, min_bind_steps)
 
@@ -264,10 +264,10 @@ def analyze_run(run, out: str | Path, window: float | None = None, kinematics: b
             plot_trajectory(run.times, trajectories["com"], "CoM", out / "com.png", written)
         _ergonomics(run, window, summary, out, written, plots)
     if kinematics:
-        from fatigue_dhm_ros.tools.task_report import add_task
+        from .task_report import add_task
         add_task(run, out, written, summary, plots)
     if mot:
-        from fatigue_dhm_ros.core.bagio.opensim_mot import write_run_mot
+        from ..core.bagio.opensim_mot import write_run_mot
         written.append(write_run_mot(out / "run.mot", run))
     summary["files"] = [p.name for p in written]
     path = out / "summary.json"
@@ -278,8 +278,8 @@ def analyze_run(run, out: str | Path, window: float | None = None, kinematics: b
 
 def _ergonomics(run, window, summary, out: Path, written: list[Path], plots: bool = True) -> None:
     """summary["ergonomics"] (core/analysis/ergonomics/assess.py) and its plots."""
-    from fatigue_dhm_ros.core.analysis.ergonomics.assess import assess_run, for_summary
-    from fatigue_dhm_ros.tools.ergonomics_plots import plot_assessment
+    from ..core.analysis.ergonomics.assess import assess_run, for_summary
+    from .ergonomics_plots import plot_assessment
 
     assessment = assess_run(run, window=window)
     if plots:
@@ -288,7 +288,7 @@ def _ergonomics(run, window, summary, out: Path, written: list[Path], plots: boo
 
 
 def run_analyze(args) -> int:
-    from fatigue_dhm_ros.errors import FileAccessError
+    from ..errors import FileAccessError
 
     try:
         summary, written = analyze(args.bag, args.out, args.window, not args.no_kinematics, args.mot,

@@ -10,7 +10,7 @@ from __future__ import annotations
 
 import json
 
-from fatigue_dhm_ros.core.bagio.check import check_bag
+from ..core.bagio.check import check_bag
 
 
 def register(sub) -> None:
@@ -51,7 +51,7 @@ def register(sub) -> None:
 
 
 def run_info(args) -> int:
-    from fatigue_dhm_ros.core.bagio.info import bag_info, format_info
+    from ..core.bagio.info import bag_info, format_info
 
     print(format_info(bag_info(args.bag), full=args.full))
     return 0
@@ -64,7 +64,7 @@ def run_check(args) -> int:
 
 
 def run_recover(args) -> int:
-    from fatigue_dhm_ros.core.bagio.recover import recover_bag
+    from ..core.bagio.recover import recover_bag
 
     rec = recover_bag(args.bag, args.output)
     if rec.finalised:

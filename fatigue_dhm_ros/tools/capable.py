@@ -25,7 +25,7 @@ from __future__ import annotations
 import json
 from pathlib import Path
 
-from fatigue_dhm_ros.errors import UsageError
+from ..errors import UsageError
 
 
 def register(sub) -> None:
@@ -60,7 +60,7 @@ def bag_paths(source: Path) -> list[Path]:
 def bag_stops(source: Path):
     """(a summary-like doc, the OperatorStops) of the bags of ``source``
     (fatigue_dhm_ros/study/runner.py ``bag_stop``)."""
-    from fatigue_dhm_ros.study.runner import bag_record, run_stop
+    from ..study.runner import bag_record, run_stop
 
     records = [bag_record(p) for p in bag_paths(source)]
     stops = [run_stop(result, signals) for result, signals in records]
@@ -73,8 +73,8 @@ def study_stops(study_dir: Path):
     bag or a directory of bags (:func:`bag_stops`)."""
     import numpy as np
 
-    from fatigue_dhm_ros.study.ergonomics import is_study
-    from fatigue_dhm_ros.study.runner import read_result, run_stop
+    from ..study.ergonomics import is_study
+    from ..study.runner import read_result, run_stop
 
     if not is_study(study_dir):
         return bag_stops(study_dir)
@@ -96,14 +96,14 @@ def study_stops(study_dir: Path):
 
 
 def capable_report(study_dir: Path, at: float | None = None, resamples: int | None = None, seed: int = 0) -> dict:
-    from fatigue_dhm_ros.core.analysis.capable import (
+    from ..core.analysis.capable import (
         N_RESAMPLES,
         capable_summary,
         kaplan_meier,
         share_at,
         time_to_stop_stats,
     )
-    from fatigue_dhm_ros.study.outcome import grid_capable, levers
+    from ..study.outcome import grid_capable, levers
 
     doc, stops = study_stops(study_dir)
     n = N_RESAMPLES if resamples is None else resamples
@@ -157,7 +157,7 @@ def text_report(rep: dict) -> str:
         reach = ", ".join(f"{v:g}" for v in g["reaching"]) or "none"
         lines.append(f"grid {key}, share capable at {g['duration_s']:.0f} s: {vals}; "
                      f"{100 * g['level']:g} % reach it at: {reach}")
-    from fatigue_dhm_ros.tools.report_verdict import lever_lines
+    from .report_verdict import lever_lines
 
     lines += [f"what would change it: {x}" for x in lever_lines(rep["levers"])]
     lines.append("curve (time s: share capable):")

@@ -7,8 +7,8 @@ from __future__ import annotations
 
 import math
 
-from fatigue_dhm_ros.core.model import names
-from fatigue_dhm_ros.errors import UsageError
+from ..core.model import names
+from ..errors import UsageError
 
 
 def coordinate_values(items: list[str], option: str, unit: str) -> dict[str, float]:
@@ -41,7 +41,7 @@ def posture_values(items: list[str], option: str = "--posture") -> dict[str, flo
     """:func:`coordinate_values` in degrees, each angle also inside its coordinate's range of
     motion (core/model/human.py ``ROM_DEG``): a posture the model cannot take is refused, not
     scored or evaluated as if it could (``arm_add_r=500`` is not 140° of adduction)."""
-    from fatigue_dhm_ros.core.model.human import ROM_DEG
+    from ..core.model.human import ROM_DEG
 
     out = coordinate_values(items, option, "degrees")
     for coord, value in out.items():
@@ -55,7 +55,7 @@ def posture_values(items: list[str], option: str = "--posture") -> dict[str, flo
 def preset_value(name: str, option: str = "--preset") -> tuple:
     """The ANSUR II preset ``name`` (core/model/anthropometry.py: stature, mass, breadth, sex), or a
     UsageError naming the option and listing the presets."""
-    from fatigue_dhm_ros.core.model.anthropometry import ANSUR_II_PRESETS
+    from ..core.model.anthropometry import ANSUR_II_PRESETS
 
     if name not in ANSUR_II_PRESETS:
         raise UsageError(f"{option} '{name}': unknown preset (one of {', '.join(ANSUR_II_PRESETS)})")

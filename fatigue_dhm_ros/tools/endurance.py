@@ -27,9 +27,9 @@ import math
 import sys
 from pathlib import Path
 
-from fatigue_dhm_ros.core.config.params import load_params
-from fatigue_dhm_ros.core.model import fatigue, names
-from fatigue_dhm_ros.errors import UsageError
+from ..core.config.params import load_params
+from ..core.model import fatigue, names
+from ..errors import UsageError
 
 
 def _group_params(joint: str, params_file: str | None) -> tuple[str, tuple]:
@@ -154,7 +154,7 @@ def register(subparsers) -> None:
 
 def main(argv=None) -> int:
     """Stand-alone entry (``python -m fatigue_dhm_ros.tools.endurance endurance ...``): the CLI's."""
-    from fatigue_dhm_ros.cli import main as cli_main
+    from ..cli import main as cli_main
 
     return cli_main(argv)
 

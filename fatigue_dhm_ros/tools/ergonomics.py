@@ -14,13 +14,13 @@ import json
 
 import numpy as np
 
-from fatigue_dhm_ros.core.model import names
-from fatigue_dhm_ros.errors import UsageError
-from fatigue_dhm_ros.tools.coordinate_args import posture_values, preset_value
+from ..core.model import names
+from ..errors import UsageError
+from .coordinate_args import posture_values, preset_value
 
 
 def _settings(args):
-    from fatigue_dhm_ros.core.analysis.ergonomics.settings import ErgonomicsSettings
+    from ..core.analysis.ergonomics.settings import ErgonomicsSettings
 
     flat = {"ergonomics.coupling": args.coupling, "ergonomics.arm_supported": args.arm_supported,
             "ergonomics.static": "true" if args.static else "false",
@@ -32,11 +32,11 @@ def _settings(args):
 
 def score_posture(posture_deg: dict[str, float], load_kg: float = 0.0, settings=None, human=None) -> dict:
     """{"rula": {...}, "reba": {...}, "en1005": {...}, "angles_deg": {...}} of one posture."""
-    from fatigue_dhm_ros.core.analysis.ergonomics import assess, en1005, iso11226, reba, rula
-    from fatigue_dhm_ros.core.analysis.ergonomics import tables as tb
-    from fatigue_dhm_ros.core.analysis.ergonomics.mapping import body_angles, posture_coordinates
-    from fatigue_dhm_ros.core.analysis.ergonomics.settings import ErgonomicsSettings
-    from fatigue_dhm_ros.core.model.human import build_human
+    from ..core.analysis.ergonomics import assess, en1005, iso11226, reba, rula
+    from ..core.analysis.ergonomics import tables as tb
+    from ..core.analysis.ergonomics.mapping import body_angles, posture_coordinates
+    from ..core.analysis.ergonomics.settings import ErgonomicsSettings
+    from ..core.model.human import build_human
 
     cfg = settings or ErgonomicsSettings()
     human = human or build_human()
@@ -106,7 +106,7 @@ def format_text(res: dict) -> str:
 
 
 def run_ergonomics(args) -> int:
-    from fatigue_dhm_ros.core.model.human import HumanModel
+    from ..core.model.human import HumanModel
 
     posture = posture_values(args.posture or [])
     if not (np.isfinite(args.load_kg) and args.load_kg >= 0):

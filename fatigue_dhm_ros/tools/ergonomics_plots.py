@@ -6,8 +6,8 @@ from pathlib import Path
 
 import numpy as np
 
-from fatigue_dhm_ros.core.analysis import decimate
-from fatigue_dhm_ros.core.analysis.ergonomics import assess as ea
+from ..core.analysis import decimate
+from ..core.analysis.ergonomics import assess as ea
 
 PART_LABEL = ea.PART_NAMES
 

@@ -29,10 +29,10 @@ import threading
 import time
 from pathlib import Path
 
-from fatigue_dhm_ros.core.config.namespace import PER_GRAPH_GLOBALS, graph_name
-from fatigue_dhm_ros.core.runtime.progress import parse_line
-from fatigue_dhm_ros.node_list import LAUNCHED, LAUNCHER_PID_ENV, PHYSICS, RECORDER, STAGE_NODES, VIEWER
-from fatigue_dhm_ros.tools.simulate import add_run_arguments, duration_problem
+from ..core.config.namespace import PER_GRAPH_GLOBALS, graph_name
+from ..core.runtime.progress import parse_line
+from ..node_list import LAUNCHED, LAUNCHER_PID_ENV, PHYSICS, RECORDER, STAGE_NODES, VIEWER
+from .simulate import add_run_arguments, duration_problem
 
 STOP_GRACE = 15.0  # s a node gets to exit after SIGINT before SIGTERM, then SIGKILL
 STOP_ORDER = ((PHYSICS,), STAGE_NODES[1:] + (VIEWER,), (RECORDER,))
@@ -115,8 +115,8 @@ def node_command(node: str, config: str, params: dict, namespace: str | None = N
 def _check_config(args) -> str | None:
     """Validate the file as the nodes will (every check they run, nodes/preflight.py; ~0.1 s,
     before any process starts)."""
-    from fatigue_dhm_ros.core.config.params import ParameterError, load_params
-    from fatigue_dhm_ros.nodes.preflight import check_node_params
+    from ..core.config.params import ParameterError, load_params
+    from ..nodes.preflight import check_node_params
 
     problem = duration_problem(args.duration) or namespace_problem(getattr(args, "namespace", None))
     if problem:
@@ -135,7 +135,7 @@ def _check_config(args) -> str | None:
 
 
 def run(args) -> int:
-    from fatigue_dhm_ros.errors import UsageError
+    from ..errors import UsageError
 
     problem = _check_config(args)
     if problem:
@@ -344,13 +344,13 @@ def run_processes(args) -> int:
 
 def composed_nodes(args=None):
     """One instance of every node class (stages + recorder), as in the process graph."""
-    from fatigue_dhm_ros.nodes.constrained_controller_node import ConstrainedControllerNode
-    from fatigue_dhm_ros.nodes.dummy_controller_node import DummyControllerNode
-    from fatigue_dhm_ros.nodes.fatigue_node import FatigueNode
-    from fatigue_dhm_ros.nodes.physics_node import PhysicsNode
-    from fatigue_dhm_ros.nodes.recorder_node import RecorderNode
-    from fatigue_dhm_ros.nodes.strength_estimator_node import StrengthEstimatorNode
-    from fatigue_dhm_ros.nodes.viewer_node import ViewerNode
+    from ..nodes.constrained_controller_node import ConstrainedControllerNode
+    from ..nodes.dummy_controller_node import DummyControllerNode
+    from ..nodes.fatigue_node import FatigueNode
+    from ..nodes.physics_node import PhysicsNode
+    from ..nodes.recorder_node import RecorderNode
+    from ..nodes.strength_estimator_node import StrengthEstimatorNode
+    from ..nodes.viewer_node import ViewerNode
 
     classes = [RecorderNode, PhysicsNode, DummyControllerNode, StrengthEstimatorNode, FatigueNode,
                ConstrainedControllerNode] + ([ViewerNode] if getattr(args, "viewer", True) else [])
@@ -374,7 +374,7 @@ def run_composed(args) -> int:
     import rclpy
     from rclpy.signals import SignalHandlerOptions
 
-    from fatigue_dhm_ros.nodes.base import spin
+    from ..nodes.base import spin
 
     # SIGINT/SIGTERM are spin's: stop publishing, flush, drain into the bag, finalise
     rclpy.init(args=ros_args(args.config, overrides(args), getattr(args, "namespace", None)),
@@ -394,6 +394,6 @@ def run_composed(args) -> int:
 
 
 if __name__ == "__main__":  # pragma: no cover - convenience: python -m fatigue_dhm_ros.tools.launcher launch ...
-    from fatigue_dhm_ros.cli import main
+    from ..cli import main
 
     sys.exit(main(sys.argv[1:]))

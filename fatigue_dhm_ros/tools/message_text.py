@@ -6,7 +6,7 @@ from typing import Sequence
 
 import numpy as np
 
-from fatigue_dhm_ros import messages
+from .. import messages
 
 
 def axis_names(topic: str, meta: dict[str, Sequence[str]] | None = None) -> list[list[str]]:

@@ -8,9 +8,9 @@ from __future__ import annotations
 
 import sys
 
-from fatigue_dhm_ros.core.model.anthropometry import ANSUR_II_PRESETS, SEXES
-from fatigue_dhm_ros.core.model.human import HumanModelError, build_human, build_preset
-from fatigue_dhm_ros.tools.output import write_output
+from ..core.model.anthropometry import ANSUR_II_PRESETS, SEXES
+from ..core.model.human import HumanModelError, build_human, build_preset
+from .output import write_output
 
 DEFAULTS = {"stature": 1.75, "mass": 75.0, "sex": "male"}
 """The body without --preset, as HumanModel.from_params's defaults of human.stature/mass/sex."""

@@ -6,7 +6,7 @@ from __future__ import annotations
 import sys
 from pathlib import Path
 
-from fatigue_dhm_ros.errors import FileAccessError
+from ..errors import FileAccessError
 
 
 def write_output(path: str | Path, text: str) -> None:

@@ -20,8 +20,8 @@ from __future__ import annotations
 import json
 import time
 
-from fatigue_dhm_ros.errors import UsageError
-from fatigue_dhm_ros.tools.topic import GraphTimeoutError, _with_graph
+from ..errors import UsageError
+from .topic import GraphTimeoutError, _with_graph
 
 TYPE_NAMES = {1: "boolean", 2: "integer", 3: "double", 4: "string", 5: "byte array", 6: "boolean array",
               7: "integer array", 8: "double array", 9: "string array"}
@@ -49,7 +49,7 @@ def register(sub) -> None:
 
 def full_name(node: str, namespace: str | None) -> str:
     """/NS/NODE of a node name (NS default the contract's dhm); a full name (/x/y) as given."""
-    from fatigue_dhm_ros.core.config.namespace import NAMESPACE
+    from ..core.config.namespace import NAMESPACE
 
     if node.startswith("/"):
         return node.rstrip("/")

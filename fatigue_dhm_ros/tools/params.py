@@ -20,8 +20,8 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from fatigue_dhm_ros.errors import UsageError
-from fatigue_dhm_ros.tools.output import write_output
+from ..errors import UsageError
+from .output import write_output
 
 
 def register(sub) -> None:
@@ -47,9 +47,9 @@ def run(args) -> int:
         return run_describe(args)
     if args.bag is None or args.output is None:
         raise UsageError("give a bag and -o FILE (or --describe [CONFIG])")
-    from fatigue_dhm_ros.core.bagio.bag import open_bag, params_from_metadata
-    from fatigue_dhm_ros.core.config.params import dump_params
-    from fatigue_dhm_ros.core.runtime.provenance import check_rerun, describe_software
+    from ..core.bagio.bag import open_bag, params_from_metadata
+    from ..core.config.params import dump_params
+    from ..core.runtime.provenance import check_rerun, describe_software
 
     with open_bag(args.bag, damaged_ok=True) as reader:   # the parameters only: a damaged chunk loses none
         flat = params_from_metadata(reader.metadata)
@@ -67,10 +67,10 @@ def run(args) -> int:
 
 
 def run_describe(args) -> int:
-    from fatigue_dhm_ros.core.config.params import load_params
-    from fatigue_dhm_ros.core.runtime.config_tree import declarations
-    from fatigue_dhm_ros.core.runtime.param_reference import key_table
-    from fatigue_dhm_ros.launch_defaults import default_config
+    from ..core.config.params import load_params
+    from ..core.runtime.config_tree import declarations
+    from ..core.runtime.param_reference import key_table
+    from ..launch_defaults import default_config
 
     config = Path(args.bag) if args.bag is not None else default_config()
     flat = load_params(config)

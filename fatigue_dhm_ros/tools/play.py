@@ -33,11 +33,11 @@ def play(bag, rate: float = 1.0, topics=None, loop: bool = False, wait_for: int 
     from rclpy.duration import Duration
     from rosgraph_msgs.msg import Clock
 
-    from fatigue_dhm_ros import messages
-    from fatigue_dhm_ros.core.bagio.bag import BagError, open_bag
-    from fatigue_dhm_ros.core.config.namespace import graph_name
-    from fatigue_dhm_ros.errors import UsageError
-    from fatigue_dhm_ros.nodes.base import FLUSH_TIMEOUT, loop_qos, msg_class
+    from .. import messages
+    from ..core.bagio.bag import BagError, open_bag
+    from ..core.config.namespace import graph_name
+    from ..errors import UsageError
+    from ..nodes.base import FLUSH_TIMEOUT, loop_qos, msg_class
 
     if rate < 0:
         raise UsageError(f"--rate {rate:g}: must be >= 0")
@@ -100,7 +100,7 @@ def play(bag, rate: float = 1.0, topics=None, loop: bool = False, wait_for: int 
 def check_distinct(items, option: str) -> None:
     """A UsageError on the first item of a list option named twice (a typo more often than not;
     the repeats of an ``action="extend"`` option are one list)."""
-    from fatigue_dhm_ros.errors import UsageError
+    from ..errors import UsageError
 
     seen = set()
     for item in items or ():

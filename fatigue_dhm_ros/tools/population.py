@@ -33,7 +33,7 @@ def register(sub) -> None:
 
 
 def run(args) -> int:
-    from fatigue_dhm_ros.core.model.population import ENDURANCE_CV, STRENGTH_CV, sample
+    from ..core.model.population import ENDURANCE_CV, STRENGTH_CV, sample
 
     ops, resampled = sample(args.n, args.sex, args.seed,
                             STRENGTH_CV if args.strength_cv is None else args.strength_cv,

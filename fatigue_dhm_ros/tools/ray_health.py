@@ -22,7 +22,7 @@ import signal
 import threading
 from contextlib import contextmanager
 
-from fatigue_dhm_ros.errors import RunError
+from ..errors import RunError
 
 
 class RayDiedError(RunError):

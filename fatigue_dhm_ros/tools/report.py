@@ -19,12 +19,12 @@ from typing import Any, Mapping, Sequence
 
 import numpy as np
 
-from fatigue_dhm_ros.core.analysis import indicators as analysis
-from fatigue_dhm_ros.core.analysis.ergonomics import assess as ea
-from fatigue_dhm_ros.core.analysis.ergonomics import en1005, reba, rula
-from fatigue_dhm_ros.core.model import names
-from fatigue_dhm_ros.errors import FatigueDHMError, FileAccessError
-from fatigue_dhm_ros.tools import report_verdict as rv
+from ..core.analysis import indicators as analysis
+from ..core.analysis.ergonomics import assess as ea
+from ..core.analysis.ergonomics import en1005, reba, rula
+from ..core.model import names
+from ..errors import FatigueDHMError, FileAccessError
+from . import report_verdict as rv
 
 CSS = """
 body{font:15px/1.45 system-ui,-apple-system,"Segoe UI",Roboto,"DejaVu Sans",sans-serif;color:#1d2125;
@@ -59,7 +59,7 @@ def _img(path: Path, caption: str) -> str:
 
 
 def _fig(fig, caption: str, tmp: Path) -> str:
-    from fatigue_dhm_ros.tools.ergonomics_plots import save
+    from .ergonomics_plots import save
     path = tmp / f"fig{len(list(tmp.glob('fig*.png')))}.png"
     written: list[Path] = []
     save(fig, path, written)
@@ -128,14 +128,14 @@ def _operator(params: Mapping[str, Any]) -> str:
 
 def _software(run) -> Mapping[str, Any] | None:
     """The ``software`` record of a run's bag (core/runtime/provenance.py), None for an older bag."""
-    from fatigue_dhm_ros.core.bagio.bag import META_PREFIX, decode_meta
+    from ..core.bagio.bag import META_PREFIX, decode_meta
 
     raw = (getattr(run, "metadata", None) or {}).get(META_PREFIX + "software")
     return decode_meta(raw) if isinstance(raw, str) else raw
 
 
 def _software_rows(made_by: Mapping[str, Any] | None) -> list[tuple[str, str]]:
-    from fatigue_dhm_ros.core.runtime.provenance import describe_software, software
+    from ..core.runtime.provenance import describe_software, software
 
     return [("made by", describe_software(made_by)), ("report by", describe_software(software()))]
 
@@ -154,7 +154,7 @@ def _verdict_block(verdict: Sequence[str], changes: Sequence[str], caveats: Sequ
 
 
 def _stick_section(human, times, q, base, task_state, tmp: Path, title: str) -> str:
-    from fatigue_dhm_ros.tools.stick_figure_plot import stick_figure
+    from .stick_figure_plot import stick_figure
 
     fig, what = stick_figure(human, times, q, base, task_state, title)
     return ("<h2>Posture: nominal against fatigued</h2>"
@@ -395,8 +395,8 @@ def _page(title: str, subtitle: str, sections: Sequence[str]) -> str:
 # --------------------------------------------------------------------------- bag / study
 
 def _analyse(bag: Path, tmp: Path, plots: bool = True):
-    from fatigue_dhm_ros.core.bagio.rundata import load_run
-    from fatigue_dhm_ros.tools.analyze import analyze_run
+    from ..core.bagio.rundata import load_run
+    from .analyze import analyze_run
 
     run = load_run(bag)
     out = tmp / f"{len(list(tmp.iterdir()))}-{bag.name}"
@@ -412,8 +412,8 @@ def _from_analysis(bag: Path, analysis_dir: Path):
     import json
     from types import SimpleNamespace
 
-    from fatigue_dhm_ros.core.bagio.bag import META_PREFIX, open_bag
-    from fatigue_dhm_ros.core.bagio.rundata import parse_metadata
+    from ..core.bagio.bag import META_PREFIX, open_bag
+    from ..core.bagio.rundata import parse_metadata
 
     path = analysis_dir / "summary.json"
     if not path.is_file():
@@ -445,8 +445,8 @@ def report_bag(bag: Path, tmp: Path, analysis_dir: Path | None = None) -> str:
                                 "the task up over time, and the 5th-percentile operator's time."],
                                rv.bag_caveats(summary, run.params))]
     if getattr(run, "q", None) is not None:
-        from fatigue_dhm_ros.core.analysis.indicators import human_from_params
-        from fatigue_dhm_ros.core.analysis.task_analysis import read_task_state, task_spec_from_params
+        from ..core.analysis.indicators import human_from_params
+        from ..core.analysis.task_analysis import read_task_state, task_spec_from_params
 
         ts = read_task_state(run.path, run.steps) if task_spec_from_params(run.params) is not None else None
         sections.append(_stick_section(human_from_params(run.params), run.times, run.q, run.base, ts, tmp,
@@ -462,7 +462,7 @@ def report_bag(bag: Path, tmp: Path, analysis_dir: Path | None = None) -> str:
 
 def report_study(study: Path, tmp: Path) -> str:
     """The report of a directory of bags, one per operator."""
-    from fatigue_dhm_ros.study.ergonomics import bands
+    from ..study.ergonomics import bands
 
     bags = _study_bags(study)
     if not bags:
@@ -514,7 +514,7 @@ def report_study(study: Path, tmp: Path) -> str:
 
 
 def _envelope_figure(env: dict, keys: Sequence[str], group: str, scale: float, unit: str):
-    from fatigue_dhm_ros.tools.ergonomics_plots import _plt
+    from .ergonomics_plots import _plt
     plt = _plt()
     t = np.asarray(env["time"], dtype=float)
     fig, axes = plt.subplots(len(keys), 1, figsize=(9, 1.9 * len(keys) + 0.6), sharex=True, squeeze=False,
@@ -539,8 +539,8 @@ def _widest(env_group: Mapping[str, Any], top: int) -> list[str]:
 
 def _limiting_of(run) -> tuple[str, str] | None:
     """(coordinate, direction) of a study run's fatigued unit with the least capacity at its end."""
-    from fatigue_dhm_ros.core.config.params import ParameterError
-    from fatigue_dhm_ros.core.model.fatigue import FatigueConfig
+    from ..core.config.params import ParameterError
+    from ..core.model.fatigue import FatigueConfig
 
     if run.capacity is None or not len(run.capacity):
         return None
@@ -556,7 +556,7 @@ def _limiting_of(run) -> tuple[str, str] | None:
 
 
 def _study_caveats(runs: Sequence[Mapping], limiting: Sequence[tuple[str, str]]) -> list[str]:
-    from fatigue_dhm_ros.core.analysis.caveats import LIMIT_CYCLE_SWITCHES_PER_MIN, limit_cycles
+    from ..core.analysis.caveats import LIMIT_CYCLE_SWITCHES_PER_MIN, limit_cycles
 
     out = []
     cycling = [r for r in runs if limit_cycles(r["result"].get("binding_episodes") or [],
@@ -576,8 +576,8 @@ def _study_caveats(runs: Sequence[Mapping], limiting: Sequence[tuple[str, str]])
 
 
 def _capable_section(rep: Mapping[str, Any], doc: Mapping[str, Any], tmp: Path) -> str:
-    from fatigue_dhm_ros.tools.ergonomics_plots import _plt
-    from fatigue_dhm_ros.tools.study_plots import capable_axes
+    from .ergonomics_plots import _plt
+    from .study_plots import capable_axes
 
     plt = _plt()
     fig, ax = plt.subplots(figsize=(9, 3.6), constrained_layout=True)
@@ -594,7 +594,7 @@ def _capable_section(rep: Mapping[str, Any], doc: Mapping[str, Any], tmp: Path) 
                + _table(("group", "runs", "stopped", "mean", "SD", "p5", "p50", "p95"), rows))
     comp = doc.get("compensations")
     if comp:
-        from fatigue_dhm_ros.core.analysis.compensations import COMPENSATIONS
+        from ..core.analysis.compensations import COMPENSATIONS
 
         crow = [(comp[k]["label"], f"{comp[k]['fuller_sign']} (≥ {comp['min_change'][k]:g} {unit})",
                  "—" if comp[k]["share_showing"] is None else f"{100 * comp[k]['share_showing']:.0f} %",
@@ -608,9 +608,9 @@ def _capable_section(rep: Mapping[str, Any], doc: Mapping[str, Any], tmp: Path) 
 
 def report_study_dir(study: Path, tmp: Path, at: float | None = None) -> str:
     """The report of a study directory of ``fatigue-dhm study`` (docs/reference/study-format.md, format 1)."""
-    from fatigue_dhm_ros.core.analysis.indicators import human_from_params
-    from fatigue_dhm_ros.study.ergonomics import assess_study, bands
-    from fatigue_dhm_ros.tools.capable import capable_report
+    from ..core.analysis.indicators import human_from_params
+    from ..study.ergonomics import assess_study, bands
+    from .capable import capable_report
 
     st = assess_study(study)
     doc, runs = st["summary"], st["runs"]
@@ -772,7 +772,7 @@ def _band_plot(t, b, label: str, worst: str = "max", scores: tuple[int, int] | N
     """Percentile band, median and worst operator over time. ``worst``: 'max' for a score
     (the highest is the worst), 'min' for a capacity (the least left is the worst);
     ``scores``: an integer score axis over that range."""
-    from fatigue_dhm_ros.tools.ergonomics_plots import _plt
+    from .ergonomics_plots import _plt
     plt = _plt()
     fig, ax = plt.subplots(figsize=(9, 3.2), constrained_layout=True)
     ax.fill_between(t, b["p5"], b["p95"], step="post", alpha=0.3, label="5–95 % of operators")
@@ -798,7 +798,7 @@ def write_report(source: str | Path, out: str | Path, analysis_dir: str | Path |
     if analysis_dir is not None and not _is_bag(source):
         raise ReportError(f"--analysis is for a bag; {source} is not one")
     with tempfile.TemporaryDirectory(prefix="fatigue-dhm-report-") as tmp:
-        from fatigue_dhm_ros.study.ergonomics import is_study
+        from ..study.ergonomics import is_study
         if _is_bag(source):
             page = report_bag(source, Path(tmp), None if analysis_dir is None else Path(analysis_dir))
         elif is_study(source):

@@ -16,14 +16,14 @@ from typing import Any, Mapping, Sequence
 
 import numpy as np
 
-from fatigue_dhm_ros.core.analysis.caveats import (
+from ..core.analysis.caveats import (
     LIMIT_CYCLE_SWITCHES_PER_MIN,
     hand_misses,
     limit_cycles,
     strength_row_caveat,
 )
-from fatigue_dhm_ros.core.analysis.ergonomics import en1005, reba, rula
-from fatigue_dhm_ros.core.model import names
+from ..core.analysis.ergonomics import en1005, reba, rula
+from ..core.model import names
 
 NOT_STOPPED = ("cycles:", "duration:", "interrupted:")
 """Stop reasons of core/analysis/task_analysis.py that mean the run ended without its stop criterion."""
@@ -31,7 +31,7 @@ NOT_STOPPED = ("cycles:", "duration:", "interrupted:")
 
 def operator_text(params: Mapping[str, Any]) -> str:
     """'preset female-p5 (female, 1.525 m, 51.3 kg)' or 'male, stature 1.75 m, mass 75.0 kg'."""
-    from fatigue_dhm_ros.core.model.anthropometry import ANSUR_II_PRESETS
+    from ..core.model.anthropometry import ANSUR_II_PRESETS
 
     h = {k.split(".", 1)[1]: v for k, v in params.items() if k.startswith("human.")}
     if h.get("preset"):
@@ -42,7 +42,7 @@ def operator_text(params: Mapping[str, Any]) -> str:
 
 
 def _sex(params: Mapping[str, Any]) -> str:
-    from fatigue_dhm_ros.core.model.anthropometry import ANSUR_II_PRESETS
+    from ..core.model.anthropometry import ANSUR_II_PRESETS
 
     preset = params.get("human.preset")
     return ANSUR_II_PRESETS[preset][3] if preset in ANSUR_II_PRESETS else str(params.get("human.sex", "male"))

@@ -11,13 +11,13 @@ import sys
 import time
 from pathlib import Path
 
-from fatigue_dhm_ros.core.config.params import ParameterError
-from fatigue_dhm_ros.errors import UsageError
+from ..core.config.params import ParameterError
+from ..errors import UsageError
 
 
 def add_run_arguments(p) -> None:
     """CONFIG, --duration, --bag, --storage, --compression: the arguments of every command that runs a scenario."""
-    from fatigue_dhm_ros.core.bagio.bag import COMPRESSIONS
+    from ..core.bagio.bag import COMPRESSIONS
 
     p.add_argument("config", help="scenario parameter file (ros__parameters YAML)")
     p.add_argument("--duration", type=float, help="sim seconds (default: sim.duration of the file)")
@@ -73,13 +73,13 @@ class Progress:
 def simulate(config: str, duration: float | None, bag: str, storage: str = "mcap",
              progress: bool = False, compression: str = "none") -> int:
     """Run and record; returns the number of steps written."""
-    from fatigue_dhm_ros import messages
-    from fatigue_dhm_ros.core.bagio.bag import BagWriter
-    from fatigue_dhm_ros.core.runtime.loop import Loop
-    from fatigue_dhm_ros.core.runtime.provenance import run_metadata
-    from fatigue_dhm_ros.core.runtime.scenario import Scenario
-    from fatigue_dhm_ros.messages.scene import SceneWriter
-    from fatigue_dhm_ros.tools.stop_signals import sigterm_as_exit
+    from .. import messages
+    from ..core.bagio.bag import BagWriter
+    from ..core.runtime.loop import Loop
+    from ..core.runtime.provenance import run_metadata
+    from ..core.runtime.scenario import Scenario
+    from ..messages.scene import SceneWriter
+    from .stop_signals import sigterm_as_exit
 
     overrides = {} if duration is None else {"sim.duration": float(duration)}
     scenario = Scenario.from_file(config, overrides)
@@ -108,7 +108,7 @@ def simulate(config: str, duration: float | None, bag: str, storage: str = "mcap
 
 
 def run(args) -> int:
-    from fatigue_dhm_ros.core.simulation.physics import SimulationDivergedError
+    from ..core.simulation.physics import SimulationDivergedError
 
     problem = duration_problem(args.duration)
     if problem:

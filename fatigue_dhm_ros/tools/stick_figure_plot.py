@@ -9,8 +9,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from fatigue_dhm_ros.core.analysis.stick_figure import figure_pair, posture_samples
-from fatigue_dhm_ros.tools.ergonomics_plots import _plt
+from ..core.analysis.stick_figure import figure_pair, posture_samples
+from .ergonomics_plots import _plt
 
 STYLES = (("nominal", "tab:blue", 1.0), ("fatigued", "tab:red", 0.9))
 

@@ -20,14 +20,14 @@ import math
 
 import numpy as np
 
-from fatigue_dhm_ros.core.config.params import load_params
-from fatigue_dhm_ros.core.model import names
-from fatigue_dhm_ros.core.model.anthropometry import ANSUR_II_PRESETS, MASS_RANGE_KG, SEXES, STATURE_RANGE_M
-from fatigue_dhm_ros.core.model.human import base_name
-from fatigue_dhm_ros.core.model.strength import AGE_RANGE_Y, StrengthModel
-from fatigue_dhm_ros.core.model.strength_sources import DIRECTION_NAMES
-from fatigue_dhm_ros.errors import UsageError
-from fatigue_dhm_ros.tools.coordinate_args import coordinate_values, posture_values, preset_value
+from ..core.config.params import load_params
+from ..core.model import names
+from ..core.model.anthropometry import ANSUR_II_PRESETS, MASS_RANGE_KG, SEXES, STATURE_RANGE_M
+from ..core.model.human import base_name
+from ..core.model.strength import AGE_RANGE_Y, StrengthModel
+from ..core.model.strength_sources import DIRECTION_NAMES
+from ..errors import UsageError
+from .coordinate_args import coordinate_values, posture_values, preset_value
 
 
 def register(sub) -> None:

@@ -27,15 +27,15 @@ import sys
 import time
 from pathlib import Path
 
-from fatigue_dhm_ros.errors import RunError, UsageError
-from fatigue_dhm_ros.tools.ray_health import (
+from ..errors import RunError, UsageError
+from .ray_health import (
     RayDiedError,
     check_ray_alive,
     hold_ray_core_log_lines,
     mute_raylet_death_dump,
     quiet_ray_shutdown,
 )
-from fatigue_dhm_ros.tools.stop_signals import Stopped, stop_on_signals
+from .stop_signals import Stopped, stop_on_signals
 
 TASK_RETRIES = 3
 
@@ -88,10 +88,10 @@ def start_ray(workers: int, address: str | None = None, attempts: int = 3, loggi
 def _run_task(spec: dict, runs_dir: str) -> tuple[dict, dict, str | None]:
     """The body of one Ray task (module level: workers import it by name): the run's result
     and signals go back to the driver, which writes them; a bag is recorded under DIR/runs."""
-    from fatigue_dhm_ros.threads import single_threaded_blas
+    from ..threads import single_threaded_blas
 
     single_threaded_blas()
-    from fatigue_dhm_ros.study.runner import bag_scratch, simulate_run
+    from ..study.runner import bag_scratch, simulate_run
 
     bag = bag_scratch(runs_dir, spec)
     if bag is not None:
@@ -114,7 +114,7 @@ def run_study(study, out: str | Path, workers: int | None = None, address: str |
     runs_dir.mkdir(parents=True, exist_ok=True)
     for stale in [*runs_dir.glob(".tmp-*"), *runs_dir.glob(".bag-*")]:   # left by an interrupted study
         shutil.rmtree(stale, ignore_errors=True)
-    from fatigue_dhm_ros.study.runner import read_result, write_run
+    from ..study.runner import read_result, write_run
 
     results: dict[str, dict] = {}
     for spec in study.runs:
@@ -219,7 +219,7 @@ def write_summary(study, out: Path, results: dict, lost: dict, *, skipped: int, 
                   elapsed: float, init_s: float, interrupted: bool, plots: bool) -> dict:
     import numpy as np
 
-    from fatigue_dhm_ros.core.analysis.cycle_envelopes import (
+    from ..core.analysis.cycle_envelopes import (
         cycle_envelope_arrays,
         cycle_envelope_json,
         cycle_envelopes,
@@ -227,9 +227,9 @@ def write_summary(study, out: Path, results: dict, lost: dict, *, skipped: int, 
         exertion_envelope_arrays,
         exertion_envelope_json,
     )
-    from fatigue_dhm_ros.study.operators_table import operator_rows, write_operators_csv
-    from fatigue_dhm_ros.study.outcome import study_outcome
-    from fatigue_dhm_ros.study.runner import envelope_json, envelopes, load_signals
+    from ..study.operators_table import operator_rows, write_operators_csv
+    from ..study.outcome import study_outcome
+    from ..study.runner import envelope_json, envelopes, load_signals
 
     runs_dir = out / "runs"
     ordered = []
@@ -282,7 +282,7 @@ def write_summary(study, out: Path, results: dict, lost: dict, *, skipped: int, 
                                  outcome["compensations"])
     write_operators_csv(out / "operators.csv", header, rows)
     if plots:
-        from fatigue_dhm_ros.tools.study_plots import plot_study
+        from .study_plots import plot_study
 
         plot_study(env, [r for r in ordered if r["status"] == "ok"], out / "plots", cyc, summary, matched)
     return summary
@@ -310,7 +310,7 @@ def study_overrides(args) -> dict:
 
 
 def run(args) -> int:
-    from fatigue_dhm_ros.study.runner import StudyError, load_study
+    from ..study.runner import StudyError, load_study
 
     if args.workers is not None and args.workers < 1:
         raise UsageError(f"--workers {args.workers}: must be >= 1")
@@ -337,7 +337,7 @@ def run(args) -> int:
     print(f"{s['name']}: {s['runs']} runs, {s['ok']} ok, {s['failed']} failed, {s['lost']} lost, "
           f"{s['skipped_on_disk']} already on disk; {s['elapsed_s']:.1f} s -> {args.out}/summary.json")
     if summary.get("capable"):
-        from fatigue_dhm_ros.tools.capable import threshold_text
+        from .capable import threshold_text
 
         cap = summary["capable"]
         print(f"90 % capable for {threshold_text(cap['thresholds']['90'], cap['longest_run_s'])} "

@@ -12,9 +12,9 @@ from typing import Any, Mapping, Sequence
 
 import numpy as np
 
-from fatigue_dhm_ros.core.model import names
-from fatigue_dhm_ros.study.runner import first_binding
-from fatigue_dhm_ros.tools.analyze import _plt, _save
+from ..core.model import names
+from ..study.runner import first_binding
+from .analyze import _plt, _save
 
 ARM_ANGLES = (("abduction (−arm_add_r)", -1, "arm_add_r"), ("rotation (arm_rot_r)", 1, "arm_rot_r"),
               ("elbow flexion (elbow_flex_r)", 1, "elbow_flex_r"), ("pronation (−pro_sup_r)", -1, "pro_sup_r"))

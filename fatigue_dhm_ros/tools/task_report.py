@@ -26,7 +26,7 @@ from pathlib import Path
 
 import numpy as np
 
-from fatigue_dhm_ros.core.analysis import task_analysis as ta
+from ..core.analysis import task_analysis as ta
 
 BLOCK_CYCLES = 10
 """Cycles per block of the tubes and of the early/late comparison."""

@@ -22,9 +22,9 @@ import math
 import statistics
 import time
 
-from fatigue_dhm_ros.core.config.namespace import NAMESPACE, graph_name
-from fatigue_dhm_ros.errors import RunError, UsageError
-from fatigue_dhm_ros.node_list import PHYSICS
+from ..core.config.namespace import NAMESPACE, graph_name
+from ..errors import RunError, UsageError
+from ..node_list import PHYSICS
 
 
 class GraphTimeoutError(RunError):
@@ -115,7 +115,7 @@ class _Graph:
         """Reliable unless a publisher offers only best effort (then best effort)."""
         from rclpy.qos import QoSProfile, ReliabilityPolicy
 
-        from fatigue_dhm_ros.nodes.base import loop_qos
+        from ..nodes.base import loop_qos
 
         infos = self.node.get_publishers_info_by_topic(topic)
         if any(i.qos_profile.reliability == ReliabilityPolicy.BEST_EFFORT for i in infos):
@@ -194,7 +194,7 @@ def _names_from_ready(g, meta: dict, namespace: str | None = None):
     task/body orders for echo."""
     from std_msgs.msg import String
 
-    from fatigue_dhm_ros.nodes.base import READY, READY_SUB_QOS, ready_orders
+    from ..nodes.base import READY, READY_SUB_QOS, ready_orders
 
     def on_ready(msg):
         meta.update(ready_orders(msg))
@@ -205,7 +205,7 @@ def _names_from_ready(g, meta: dict, namespace: str | None = None):
 def contract_topic(topic: str) -> str:
     """The contract name of a topic of a graph in any namespace (/subject1/x -> /dhm/x, /subject1/clock
     -> /clock); other names unchanged."""
-    from fatigue_dhm_ros.core.config.namespace import contract_name
+    from ..core.config.namespace import contract_name
 
     return contract_name(topic, topic.rsplit("/", 1)[0] or "/")
 
@@ -214,8 +214,8 @@ def echo_text(topic: str, msg, meta: dict) -> str:
     """What ``topic echo`` prints for one message: named rows and columns for every topic of the
     contract, the optional ones (/dhm/task_state) included, also under another namespace
     (/subject1/fatigue_state); the message's own text otherwise."""
-    from fatigue_dhm_ros import messages
-    from fatigue_dhm_ros.tools.message_text import format_message
+    from .. import messages
+    from .message_text import format_message
 
     contract = contract_topic(topic)
     if contract not in messages.SPECS:
@@ -228,7 +228,7 @@ def echo_text(topic: str, msg, meta: dict) -> str:
 
 @_with_graph
 def cmd_echo(args, g) -> int:
-    from fatigue_dhm_ros.nodes.base import msg_class
+    from ..nodes.base import msg_class
 
     topic = graph_topic(args.topic, args.namespace)
     # with a count, --timeout bounds the whole wait for the first message (publisher included)
@@ -258,8 +258,8 @@ def cmd_echo(args, g) -> int:
 
 @_with_graph
 def cmd_hz(args, g) -> int:
-    from fatigue_dhm_ros import messages
-    from fatigue_dhm_ros.nodes.base import msg_class
+    from .. import messages
+    from ..nodes.base import msg_class
 
     topic = graph_topic(args.topic, args.namespace)
     msgtype = g.wait_for_topic(topic, args.timeout)
@@ -320,8 +320,8 @@ def run_bodies(g, namespace: str | None, timeout: float) -> tuple[str, ...]:
     from rcl_interfaces.srv import GetParameters, ListParameters
     from rclpy.parameter import parameter_value_to_python
 
-    from fatigue_dhm_ros.core.config.params import ParameterError
-    from fatigue_dhm_ros.core.simulation.perturbation import PerturbationSchedule
+    from ..core.config.params import ParameterError
+    from ..core.simulation.perturbation import PerturbationSchedule
 
     node = physics_node_name(namespace)
     end = time.monotonic() + timeout
@@ -362,8 +362,8 @@ def cmd_push(args) -> int:
 def _push(args, g) -> int:
     from geometry_msgs.msg import WrenchStamped
 
-    from fatigue_dhm_ros import messages
-    from fatigue_dhm_ros.nodes.physics_node import INPUT_QOS
+    from .. import messages
+    from ..nodes.physics_node import INPUT_QOS
 
     topic = graph_topic(messages.EXTERNAL_WRENCH_INPUT, args.namespace)
     msg = messages.encode_wrench_input(args.frame, args.force, args.torque)

@@ -19,8 +19,7 @@ from __future__ import annotations
 
 from typing import Any, Mapping, Sequence
 
-from fatigue_dhm_ros.core.model import names
-
+from ..model import names
 from ..model import strength_sources as src
 
 LIMIT_CYCLE_SWITCHES_PER_MIN = 10.0

@@ -35,8 +35,8 @@ from typing import Any, Mapping, Sequence
 
 import numpy as np
 
-from fatigue_dhm_ros.core.analysis.task_analysis import early_late_cycles, humeral_elevation, segment_cycles
-from fatigue_dhm_ros.core.model import names
+from ..model import names
+from .task_analysis import early_late_cycles, humeral_elevation, segment_cycles
 
 COMPENSATIONS = (
     # key, label, unit, Fuller's sign

@@ -27,14 +27,14 @@ from typing import Any, Mapping, Sequence
 
 import numpy as np
 
-from fatigue_dhm_ros.core.analysis.task_analysis import (
+from ..model import names
+from .task_analysis import (
     NORMALISED_POINTS,
     early_late_cycles,
     matched_exertion_cycles,
     normalised,
     segment_cycles,
 )
-from fatigue_dhm_ros.core.model import names
 
 PERCENTILES = (5, 50, 95)
 SIGNALS = {"angle": "q", "moment": "tau_cmd", "hand": "hand"}

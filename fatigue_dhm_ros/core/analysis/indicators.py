@@ -23,10 +23,9 @@ from typing import Any, Mapping, Sequence
 
 import numpy as np
 
-from fatigue_dhm_ros.core.model import names
-from fatigue_dhm_ros.errors import FatigueDHMError
-
+from ...errors import FatigueDHMError
 from ..config.params import ParameterError
+from ..model import names
 from ..model.human import HumanModel
 from ..model.state import pinocchio_state
 

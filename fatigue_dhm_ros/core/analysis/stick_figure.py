@@ -16,8 +16,7 @@ from typing import Sequence
 
 import numpy as np
 
-from fatigue_dhm_ros.core.analysis.indicators import pinocchio_configuration
-
+from .indicators import pinocchio_configuration
 from .task_analysis import segment_cycles
 
 EXTREMITIES = ("head", "fingertip_l", "fingertip_r", "sole_l_toe_med", "sole_r_toe_med", "sole_l_heel_med",

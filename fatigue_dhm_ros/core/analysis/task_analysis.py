@@ -29,13 +29,6 @@ from typing import Any, Mapping, Sequence
 
 import numpy as np
 
-from fatigue_dhm_ros.core.analysis.indicators import (
-    AnalysisError,
-    body_trajectories,
-    human_from_params,
-    pinocchio_configuration,
-)
-
 from ... import messages
 from ..bagio.bag import BagError, open_bag
 from ..config.params import ParameterError, ParamReader, sim_dt
@@ -43,6 +36,12 @@ from ..control import ControllerConfig
 from ..control.task_plan import TaskPlan, TaskRunner, frame_tasks_of, parse_task
 from ..model.exertion import BORG_LEVELS, first_reaching
 from ..model.fatigue import FatigueConfig
+from .indicators import (
+    AnalysisError,
+    body_trajectories,
+    human_from_params,
+    pinocchio_configuration,
+)
 
 NORMALISED_POINTS = 101
 """Samples of a time-normalised cycle: 0, 1, ..., 100 % of its duration."""

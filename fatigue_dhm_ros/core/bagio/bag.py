@@ -50,13 +50,12 @@ from typing import Any, Iterable, Iterator, Mapping, Protocol
 from rosbags.interfaces import Qos
 from rosbags.rosbag2 import CompressionFormat, CompressionMode, StoragePlugin, Writer, WriterError
 
-from fatigue_dhm_ros.core.bagio.formats import COMPRESSIONS, STORAGE_NAMES  # noqa: F401 (COMPRESSIONS: re-exported)
-from fatigue_dhm_ros.core.config.namespace import NAMESPACE, contract_name
-from fatigue_dhm_ros.errors import FatigueDHMError
-from fatigue_dhm_ros.messages.types import loop_qos, typestore
-
+from ...errors import FatigueDHMError
+from ...messages.types import loop_qos, typestore
+from ..config.namespace import NAMESPACE, contract_name
 from ..config.params import flatten
 from .chunk_crc import check_mcap, mcap_files
+from .formats import COMPRESSIONS, STORAGE_NAMES  # noqa: F401 (COMPRESSIONS: re-exported)
 
 STORAGES = dict(zip(STORAGE_NAMES, (StoragePlugin.MCAP, StoragePlugin.SQLITE3)))
 """Storage name (core/bagio/formats.py) -> rosbags' writer plugin."""

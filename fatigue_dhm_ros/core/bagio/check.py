@@ -34,14 +34,14 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
-from fatigue_dhm_ros import messages
-from fatigue_dhm_ros.core.bagio.bag import open_bag
-from fatigue_dhm_ros.core.bagio.rundata import RunDataError, parse_metadata
-from fatigue_dhm_ros.core.config.namespace import NAMESPACE, contract_name
-from fatigue_dhm_ros.core.config.params import ParameterError, ParamReader, sim_dt
-from fatigue_dhm_ros.core.model import names
-from fatigue_dhm_ros.messages.contract import EXTERNAL_WRENCH_OF, FOOT_WRENCH, VIEWER_TOPICS
-from fatigue_dhm_ros.messages.types import typestore
+from ... import messages
+from ...messages.contract import EXTERNAL_WRENCH_OF, FOOT_WRENCH, VIEWER_TOPICS
+from ...messages.types import typestore
+from ..config.namespace import NAMESPACE, contract_name
+from ..config.params import ParameterError, ParamReader, sim_dt
+from ..model import names
+from .bag import open_bag
+from .rundata import RunDataError, parse_metadata
 
 AXIS_METADATA = {"joint": names.COORDINATES, "contact": names.CONTACTS, "task": None, "body": None}
 """Custom metadata keys naming the order of an array axis -> the contract's fixed order (None:

@@ -16,9 +16,7 @@ from pathlib import Path
 
 import yaml
 
-from fatigue_dhm_ros.core.bagio.bag import open_bag
-
-from .bag import META_PREFIX
+from .bag import META_PREFIX, open_bag
 
 
 @dataclass

@@ -36,8 +36,8 @@ from typing import Sequence
 
 import numpy as np
 
-from fatigue_dhm_ros.core.model import names
-from fatigue_dhm_ros.errors import FatigueDHMError
+from ...errors import FatigueDHMError
+from ..model import names
 
 # v_os = C @ v_ours: x forward stays, our z (up) is OpenSim y, our -y (right) is OpenSim z.
 C_OURS_TO_OS = np.array([[1.0, 0.0, 0.0], [0.0, 0.0, 1.0], [0.0, -1.0, 0.0]])

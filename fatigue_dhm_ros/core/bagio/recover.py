@@ -41,7 +41,10 @@ from mcap.stream_reader import StreamReader, breakup_chunk
 from rosbags.rosbag2 import Writer
 from rosbags.rosbag2.metadata import parse_qos
 
-from fatigue_dhm_ros.core.bagio.bag import (
+from ...messages import TOPICS as STEP_TOPICS
+from ...messages.types import typestore
+from ..config.namespace import NAMESPACE, contract_name
+from .bag import (
     META_PREFIX,
     PARTIAL_METADATA,
     STORAGES,
@@ -49,10 +52,6 @@ from fatigue_dhm_ros.core.bagio.bag import (
     decode_meta,
     write_chunk_crcs,
 )
-from fatigue_dhm_ros.core.config.namespace import NAMESPACE, contract_name
-from fatigue_dhm_ros.messages import TOPICS as STEP_TOPICS
-from fatigue_dhm_ros.messages.types import typestore
-
 from .chunk_crc import damaged_chunk, read_checked_chunk
 
 MCAP_MAGIC = b"\x89MCAP0\r\n"

@@ -20,11 +20,10 @@ from typing import Any, Mapping
 
 import numpy as np
 
-from fatigue_dhm_ros import messages
-from fatigue_dhm_ros.core.model import names
-from fatigue_dhm_ros.errors import FatigueDHMError
-
+from ... import messages
+from ...errors import FatigueDHMError
 from ..config.params import flatten
+from ..model import names
 from .bag import BagError, open_bag, params_from_metadata
 
 TOPIC_FIELDS = {t: messages.STEP_FIELDS.get(t) for t in messages.RUN_TOPICS}

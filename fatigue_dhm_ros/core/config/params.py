@@ -18,7 +18,7 @@ from typing import Any, Iterable, Mapping
 
 import yaml
 
-from fatigue_dhm_ros.errors import FatigueDHMError
+from ...errors import FatigueDHMError
 
 
 class _Loader(yaml.SafeLoader):

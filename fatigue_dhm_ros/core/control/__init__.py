@@ -1,8 +1,8 @@
 """Weighted whole-body LQP controller (tasks, solver back ends, the controller)."""
-from fatigue_dhm_ros.core.control.axis_task import FrameAxesTask
-from fatigue_dhm_ros.core.control.lqp import ControllerConfig, ControlOutput, LQPController, LQPProblem
-from fatigue_dhm_ros.core.control.solvers import DenseQP, make_solver
-from fatigue_dhm_ros.core.control.tasks import (
+from .axis_task import FrameAxesTask
+from .lqp import ControllerConfig, ControlOutput, LQPController, LQPProblem
+from .solvers import DenseQP, make_solver
+from .tasks import (
     ComTask,
     ForceRegularizationTask,
     FramePositionTask,

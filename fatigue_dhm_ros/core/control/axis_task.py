@@ -31,8 +31,8 @@ import math
 
 import numpy as np
 
-from fatigue_dhm_ros.core.config.params import ParameterError
-from fatigue_dhm_ros.core.control.tasks import FramePositionTask, register_task
+from ..config.params import ParameterError
+from .tasks import FramePositionTask, register_task
 
 AXES = ("x", "y", "z")
 """World axes by name: x forward, y left, z up (core/model/landmarks.py)."""

@@ -38,13 +38,16 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.linalg.blas import dgemm as _dgemm
 
-from fatigue_dhm_ros.core.config.params import ParameterError, ParamReader
-from fatigue_dhm_ros.core.control.axis_task import (
+from ..config.params import ParameterError, ParamReader
+from ..model import names
+from ..model.constants import G
+from ..model.contacts import SoleGeometry
+from .axis_task import (
     axis_indices,  # (importing axis_task registers the frame_axes task type)
 )
-from fatigue_dhm_ros.core.control.posture_adaptation import AdaptationConfig
-from fatigue_dhm_ros.core.control.solvers import INF, DenseQP, make_solver
-from fatigue_dhm_ros.core.control.tasks import (
+from .posture_adaptation import AdaptationConfig
+from .solvers import INF, DenseQP, make_solver
+from .tasks import (
     TASK_TYPES,
     ComTask,
     ForceRegularizationTask,
@@ -52,9 +55,6 @@ from fatigue_dhm_ros.core.control.tasks import (
     PostureTask,
     TorqueRegularizationTask,
 )
-from fatigue_dhm_ros.core.model import names
-from fatigue_dhm_ros.core.model.constants import G
-from fatigue_dhm_ros.core.model.contacts import SoleGeometry
 
 log = logging.getLogger(__name__)
 

@@ -38,7 +38,7 @@ from dataclasses import dataclass
 import numpy as np
 import pinocchio as pin
 
-from fatigue_dhm_ros.core.config.params import ParameterError, ParamReader
+from ..config.params import ParameterError, ParamReader
 
 PREFIX = "controller.adaptation"
 MODELS = ("none", "static_effort")

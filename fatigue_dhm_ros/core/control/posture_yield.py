@@ -21,7 +21,7 @@ import dataclasses
 
 import numpy as np
 
-from fatigue_dhm_ros.core.control.lqp import ControlOutput, LQPController, LQPProblem, QPBackEnds
+from .lqp import ControlOutput, LQPController, LQPProblem, QPBackEnds
 
 BIND_TOL = 1e-6   # N·m: a torque this close to its bound counts as binding
 

@@ -75,10 +75,10 @@ from dataclasses import dataclass, field
 import numpy as np
 import pinocchio as pin
 
-from fatigue_dhm_ros.core.config.params import ParameterError, ParamReader
-from fatigue_dhm_ros.core.control.min_jerk import min_jerk, min_jerk_rotation
-from fatigue_dhm_ros.core.model.exertion import EXERTION_STOP_BORG
-from fatigue_dhm_ros.core.model.landmarks import LENGTHS, POINTS, Landmarks, landmarks, side_of
+from ..config.params import ParameterError, ParamReader
+from ..model.exertion import EXERTION_STOP_BORG
+from ..model.landmarks import LENGTHS, POINTS, Landmarks, landmarks, side_of
+from .min_jerk import min_jerk, min_jerk_rotation
 
 PREFIX = "task"
 STOP_CRITERIA = ("none", "target_miss", "exertion")

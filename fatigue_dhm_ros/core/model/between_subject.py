@@ -43,7 +43,7 @@ correlation was retrieved.
 
 from __future__ import annotations
 
-from fatigue_dhm_ros.core.model.strength_sources import HARBO
+from .strength_sources import HARBO
 
 HARBO_GROUPS = {
     "arm_add": ("shoulder_add_60", "shoulder_abd_iso"),     # adduction 60°/s, abduction isometric 45°

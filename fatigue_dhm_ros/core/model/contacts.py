@@ -10,7 +10,7 @@ from __future__ import annotations
 import numpy as np
 import pinocchio as pin
 
-from fatigue_dhm_ros.core.model import names
+from . import names
 
 
 def frame_id(model, name: str) -> int:

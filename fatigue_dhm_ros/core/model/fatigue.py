@@ -43,10 +43,10 @@ from typing import Mapping
 
 import numpy as np
 
-from fatigue_dhm_ros.core.config.params import ParameterError, ParamReader
-from fatigue_dhm_ros.core.model import names
-from fatigue_dhm_ros.core.model.exertion import EXERTION_SMOOTHING_S
-from fatigue_dhm_ros.core.model.fatigue_units import UnitLoad, UnitMap, read_units
+from ..config.params import ParameterError, ParamReader
+from . import names
+from .exertion import EXERTION_SMOOTHING_S
+from .fatigue_units import UnitLoad, UnitMap, read_units
 
 PREFIX = "fatigue"
 

@@ -62,8 +62,8 @@ from typing import Mapping
 
 import numpy as np
 
-from fatigue_dhm_ros.core.config.params import ParameterError, ParamReader
-from fatigue_dhm_ros.core.model import names
+from ..config.params import ParameterError, ParamReader
+from . import names
 
 SIGNS = ("+", "-")
 """Direction suffix of a unit's direction: '+' is τ > 0 (index 0), '-' is τ < 0 (index 1)."""

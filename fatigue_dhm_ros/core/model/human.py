@@ -35,9 +35,10 @@ from dataclasses import dataclass, field
 import numpy as np
 import pinocchio as pin
 
-from fatigue_dhm_ros.core.config.params import ParameterError, ParamReader
-from fatigue_dhm_ros.core.model import names
-from fatigue_dhm_ros.core.model.anthropometry import (
+from ...errors import FatigueDHMError
+from ..config.params import ParameterError, ParamReader
+from . import names
+from .anthropometry import (
     ANSUR_II_PRESETS,
     BILATERAL,
     DE_LEVA_STATURE_MM,
@@ -46,9 +47,8 @@ from fatigue_dhm_ros.core.model.anthropometry import (
     STATURE_RANGE_M,
     de_leva_table,
 )
-from fatigue_dhm_ros.core.model.constants import G
-from fatigue_dhm_ros.core.model.names import base_name
-from fatigue_dhm_ros.errors import FatigueDHMError
+from .constants import G
+from .names import base_name
 
 DEG = math.pi / 180.0
 

@@ -26,7 +26,7 @@ from dataclasses import dataclass
 import numpy as np
 import pinocchio as pin
 
-from fatigue_dhm_ros.core.model import names
+from . import names
 
 _JOINT_POINTS = {
     # landmark (per side): (joint whose origin it is, description)

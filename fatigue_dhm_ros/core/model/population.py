@@ -40,11 +40,11 @@ from typing import Mapping
 
 import numpy as np
 
-from fatigue_dhm_ros.core.config.params import ParameterError
-from fatigue_dhm_ros.core.model import names
-from fatigue_dhm_ros.core.model.anthropometry import ANSUR_II_PRESETS, MASS_RANGE_KG, STATURE_RANGE_M
-from fatigue_dhm_ros.core.model.between_subject import ENDURANCE_CV_OF, ENDURANCE_CV_POOLED, STRENGTH_CV_OF
-from fatigue_dhm_ros.core.model.fatigue import DEFAULT_GROUPS
+from ..config.params import ParameterError
+from . import names
+from .anthropometry import ANSUR_II_PRESETS, MASS_RANGE_KG, STATURE_RANGE_M
+from .between_subject import ENDURANCE_CV_OF, ENDURANCE_CV_POOLED, STRENGTH_CV_OF
+from .fatigue import DEFAULT_GROUPS
 
 # ANSUR II public data, unweighted (research note §3): n, stature mean/SD mm, mass mean/SD kg,
 # r(stature, log mass).

@@ -35,11 +35,10 @@ from typing import Mapping
 
 import numpy as np
 
-from fatigue_dhm_ros.core.config.params import ParameterError, ParamReader
-from fatigue_dhm_ros.core.model import names
-from fatigue_dhm_ros.core.model import strength_sources as src
-from fatigue_dhm_ros.core.model.constants import G  # noqa: F401  (Anderson et al. 2007 normalisation T = C1·m·g·H)
-
+from ..config.params import ParameterError, ParamReader
+from . import names
+from . import strength_sources as src
+from .constants import G  # noqa: F401  (Anderson et al. 2007 normalisation T = C1·m·g·H)
 from .opensim_strength import OpenSimElbow
 
 PREFIX = "strength"

@@ -14,9 +14,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from fatigue_dhm_ros.core.model import names
-from fatigue_dhm_ros.core.model import strength_sources as src
-from fatigue_dhm_ros.core.model.strength import StrengthModel
+from . import names
+from . import strength_sources as src
+from .strength import StrengthModel
 
 
 @dataclass(frozen=True)

@@ -39,21 +39,21 @@ from dataclasses import dataclass, field, replace
 from types import MappingProxyType
 from typing import Any, Mapping
 
-from fatigue_dhm_ros.core.analysis.ergonomics.settings import ErgonomicsSettings
-from fatigue_dhm_ros.core.bagio.formats import COMPRESSIONS, STORAGE_NAMES
-from fatigue_dhm_ros.core.config.param_docs import param_doc
-from fatigue_dhm_ros.core.config.params import ParameterError, ParamReader, ReadKey, RecordingParams, sim_dt
-from fatigue_dhm_ros.core.control.lqp import ControllerConfig
-from fatigue_dhm_ros.core.control.task_plan import TaskSpec, finite_duration, parse_task
-from fatigue_dhm_ros.core.model import names
-from fatigue_dhm_ros.core.model.fatigue import FatigueConfig
-from fatigue_dhm_ros.core.model.human import HumanConfig
-from fatigue_dhm_ros.core.model.strength import StrengthConfig
-from fatigue_dhm_ros.core.runtime.progress import PROGRESS_PERIOD_S
-from fatigue_dhm_ros.core.simulation.motor_noise import MotorNoiseConfig
-from fatigue_dhm_ros.core.simulation.perturbation import PerturbationSchedule, PerturbationsConfig
-from fatigue_dhm_ros.core.simulation.physics import PhysicsConfig
-from fatigue_dhm_ros.core.viz.scene import VizConfig
+from ..analysis.ergonomics.settings import ErgonomicsSettings
+from ..bagio.formats import COMPRESSIONS, STORAGE_NAMES
+from ..config.param_docs import param_doc
+from ..config.params import ParameterError, ParamReader, ReadKey, RecordingParams, sim_dt
+from ..control.lqp import ControllerConfig
+from ..control.task_plan import TaskSpec, finite_duration, parse_task
+from ..model import names
+from ..model.fatigue import FatigueConfig
+from ..model.human import HumanConfig
+from ..model.strength import StrengthConfig
+from ..simulation.motor_noise import MotorNoiseConfig
+from ..simulation.perturbation import PerturbationSchedule, PerturbationsConfig
+from ..simulation.physics import PhysicsConfig
+from ..viz.scene import VizConfig
+from .progress import PROGRESS_PERIOD_S
 
 TOP_LEVEL = ("human", "sim", "scenario", "physics", "perturbations", "controller", "strength",
              "fatigue", "motor_noise", "task", "launch", "recorder", "viz", "ergonomics", "use_sim_time")

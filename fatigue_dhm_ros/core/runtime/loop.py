@@ -11,9 +11,9 @@ from __future__ import annotations
 
 from typing import Iterator
 
-from fatigue_dhm_ros.core.runtime.scenario import Scenario
-from fatigue_dhm_ros.core.runtime.stages import FatigueStage, PhysicsStage, StepController, StrengthStage
-from fatigue_dhm_ros.core.runtime.stepdata import StepData
+from .scenario import Scenario
+from .stages import FatigueStage, PhysicsStage, StepController, StrengthStage
+from .stepdata import StepData
 
 
 class Loop:

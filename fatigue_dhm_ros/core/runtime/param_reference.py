@@ -13,9 +13,9 @@ from __future__ import annotations
 
 from typing import Any, Iterable, Mapping
 
-from fatigue_dhm_ros.core.config.param_docs import DIMENSIONLESS, doc_pattern
-from fatigue_dhm_ros.core.config.params import ReadKey
-from fatigue_dhm_ros.core.runtime.config_tree import TOP_LEVEL, ScenarioConfig
+from ..config.param_docs import DIMENSIONLESS, doc_pattern
+from ..config.params import ReadKey
+from .config_tree import TOP_LEVEL, ScenarioConfig
 
 KIND_TEXT = {"number": "number", "integer": "integer", "boolean": "true/false", "string": "string",
              "strings": "list of strings", "numbers": "list of numbers", "any": "value"}

@@ -12,7 +12,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from fatigue_dhm_ros.core.model import names
+from ..model import names
 
 PROGRESS_PERIOD_S = 5.0
 """Wall seconds between two progress lines of a running graph."""

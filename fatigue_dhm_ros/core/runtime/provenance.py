@@ -30,9 +30,9 @@ from typing import Any, Mapping
 
 import numpy as np
 
-from fatigue_dhm_ros.core.config.params import ParameterError, dump_params
-from fatigue_dhm_ros.core.model.names import CONTACTS, COORDINATES
-from fatigue_dhm_ros.core.runtime.config_tree import declarations
+from ..config.params import ParameterError, dump_params
+from ..model.names import CONTACTS, COORDINATES
+from .config_tree import declarations
 
 PACKAGE = "fatigue_dhm_ros"
 SOURCE_ROOT = Path(__file__).resolve().parents[3]

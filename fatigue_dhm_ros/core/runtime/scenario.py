@@ -29,11 +29,11 @@ from typing import Any, Mapping
 
 import numpy as np
 
-from fatigue_dhm_ros.core.config.params import ParameterError, load_params
-from fatigue_dhm_ros.core.control.task_plan import TaskPlan, task_plan
-from fatigue_dhm_ros.core.model import names
-from fatigue_dhm_ros.core.model.human import HumanModel
-from fatigue_dhm_ros.core.runtime.config_tree import TOP_LEVEL, ScenarioConfig, check_top_level
+from ..config.params import ParameterError, load_params
+from ..control.task_plan import TaskPlan, task_plan
+from ..model import names
+from ..model.human import HumanModel
+from .config_tree import TOP_LEVEL, ScenarioConfig, check_top_level
 
 __all__ = ["Scenario", "TOP_LEVEL", "check_top_level"]
 

@@ -14,17 +14,17 @@ from typing import Mapping
 
 import numpy as np
 
-from fatigue_dhm_ros.core.control import ControlOutput, LQPController, LQPProblem
-from fatigue_dhm_ros.core.control.posture_adaptation import PostureAdaptation
-from fatigue_dhm_ros.core.control.posture_yield import PostureYield
-from fatigue_dhm_ros.core.model.exertion import Exertion, exertion_on
-from fatigue_dhm_ros.core.model.fatigue import FatigueConfig, FatigueModel, target_load
-from fatigue_dhm_ros.core.model.state import base_state, pinocchio_state
-from fatigue_dhm_ros.core.model.strength import StrengthModel
-from fatigue_dhm_ros.core.runtime.scenario import Scenario
-from fatigue_dhm_ros.core.runtime.task_control import ControllerTask, PhysicsTask
-from fatigue_dhm_ros.core.simulation.motor_noise import MotorNoise
-from fatigue_dhm_ros.core.simulation.physics import Physics
+from ..control import ControlOutput, LQPController, LQPProblem
+from ..control.posture_adaptation import PostureAdaptation
+from ..control.posture_yield import PostureYield
+from ..model.exertion import Exertion, exertion_on
+from ..model.fatigue import FatigueConfig, FatigueModel, target_load
+from ..model.state import base_state, pinocchio_state
+from ..model.strength import StrengthModel
+from ..simulation.motor_noise import MotorNoise
+from ..simulation.physics import Physics
+from .scenario import Scenario
+from .task_control import ControllerTask, PhysicsTask
 
 
 def external_list(bodies, wrenches: np.ndarray):

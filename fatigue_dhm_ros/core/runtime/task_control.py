@@ -17,8 +17,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from fatigue_dhm_ros.core.control.task_plan import TaskPlan, TaskRunner
-from fatigue_dhm_ros.core.model.state import pinocchio_state
+from ..control.task_plan import TaskPlan, TaskRunner
+from ..model.state import pinocchio_state
 
 
 class ControllerTask:

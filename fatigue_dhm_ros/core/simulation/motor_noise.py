@@ -42,8 +42,8 @@ from typing import Mapping
 
 import numpy as np
 
-from fatigue_dhm_ros.core.config.params import ParameterError, ParamReader
-from fatigue_dhm_ros.core.model import names
+from ..config.params import ParameterError, ParamReader
+from ..model import names
 
 PREFIX = "motor_noise"
 

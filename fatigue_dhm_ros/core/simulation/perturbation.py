@@ -29,7 +29,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from fatigue_dhm_ros.core.config.params import ParameterError, ParamReader
+from ..config.params import ParameterError, ParamReader
 
 PREFIX = "perturbations"
 

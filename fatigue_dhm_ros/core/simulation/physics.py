@@ -36,11 +36,11 @@ import daqp
 import numpy as np
 import pinocchio as pin
 
-from fatigue_dhm_ros.core.config.params import ParamReader, sim_dt
-from fatigue_dhm_ros.core.model import names
-from fatigue_dhm_ros.core.model.contacts import SoleGeometry, frame_id
-from fatigue_dhm_ros.core.simulation.perturbation import PerturbationSchedule
-from fatigue_dhm_ros.errors import RunError
+from ...errors import RunError
+from ..config.params import ParamReader, sim_dt
+from ..model import names
+from ..model.contacts import SoleGeometry, frame_id
+from .perturbation import PerturbationSchedule
 
 PREFIX = "physics"
 _INF = 1.0e30

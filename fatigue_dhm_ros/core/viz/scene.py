@@ -17,11 +17,10 @@ from dataclasses import dataclass
 import numpy as np
 import pinocchio as pin
 
-from fatigue_dhm_ros.core.model import names
-from fatigue_dhm_ros.core.model.state import pinocchio_state
-from fatigue_dhm_ros.core.viz.tf import TfTree
-
 from ..config.params import ParamReader
+from ..model import names
+from ..model.state import pinocchio_state
+from .tf import TfTree
 
 
 @dataclass(frozen=True)

@@ -16,16 +16,15 @@ from typing import Any, Mapping, Sequence
 
 import numpy as np
 
-from fatigue_dhm_ros.core.analysis.ergonomics import en1005, iso11226, reba, rula
-from fatigue_dhm_ros.core.analysis.ergonomics.mapping import body_angles
-from fatigue_dhm_ros.core.analysis.ergonomics.settings import ErgonomicsSettings, resolve_tristate
-from fatigue_dhm_ros.core.analysis.ergonomics.tables import RULA_REPEATED_PER_MIN, STATIC_HOLD_S
-from fatigue_dhm_ros.core.model import names
-from fatigue_dhm_ros.core.model.constants import G  # kg-force of a hand force: the methods state loads in kg
-
 from ...config.params import ParameterError
+from ...model import names
+from ...model.constants import G  # kg-force of a hand force: the methods state loads in kg
 from ..indicators import AnalysisError, default_window, human_from_params, windows
 from ..task_analysis import task_spec_from_params, task_state_from_params
+from . import en1005, iso11226, reba, rula
+from .mapping import body_angles
+from .settings import ErgonomicsSettings, resolve_tristate
+from .tables import RULA_REPEATED_PER_MIN, STATIC_HOLD_S
 
 METHOD_PARTS = {
     "rula": rula.PARTS + ("final", "action_level"),

@@ -14,8 +14,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from fatigue_dhm_ros.core.analysis.ergonomics import tables as tb
-from fatigue_dhm_ros.core.analysis.ergonomics.bands import band
+from . import tables as tb
+from .bands import band
 
 
 def upper_arm_zone(elevation_deg, frequency_per_min: float) -> np.ndarray:

@@ -25,7 +25,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from fatigue_dhm_ros.core.analysis.ergonomics import tables as tb
+from . import tables as tb
 
 PARTS = ("trunk", "head", "neck", "overall")
 

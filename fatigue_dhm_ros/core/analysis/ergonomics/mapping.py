@@ -31,8 +31,7 @@ import math
 import numpy as np
 import pinocchio as pin
 
-from fatigue_dhm_ros.core.model import names
-
+from ...model import names
 from ...model.state import pinocchio_state
 
 SIDES = names.SIDES

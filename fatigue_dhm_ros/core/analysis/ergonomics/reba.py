@@ -10,8 +10,8 @@ from typing import Mapping
 
 import numpy as np
 
-from fatigue_dhm_ros.core.analysis.ergonomics import tables as tb
-from fatigue_dhm_ros.core.analysis.ergonomics.bands import (
+from . import tables as tb
+from .bands import (
     abducted,
     as_int,
     band,
@@ -21,7 +21,7 @@ from fatigue_dhm_ros.core.analysis.ergonomics.bands import (
     shoulder_raised,
     upper_arm_base,
 )
-from fatigue_dhm_ros.core.analysis.ergonomics.settings import ErgonomicsSettings
+from .settings import ErgonomicsSettings
 
 PARTS = ("neck", "trunk", "legs", "upper_arm", "lower_arm", "wrist")
 TABLE_SCORES = ("posture_a", "load", "score_a", "posture_b", "coupling", "score_b", "table_c", "activity")

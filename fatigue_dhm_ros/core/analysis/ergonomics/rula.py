@@ -11,8 +11,8 @@ from typing import Mapping
 
 import numpy as np
 
-from fatigue_dhm_ros.core.analysis.ergonomics import tables as tb
-from fatigue_dhm_ros.core.analysis.ergonomics.bands import (
+from . import tables as tb
+from .bands import (
     abducted,
     band,
     flag,
@@ -21,7 +21,7 @@ from fatigue_dhm_ros.core.analysis.ergonomics.bands import (
     shoulder_raised,
     upper_arm_base,
 )
-from fatigue_dhm_ros.core.analysis.ergonomics.settings import ErgonomicsSettings
+from .settings import ErgonomicsSettings
 
 PARTS = ("upper_arm", "lower_arm", "wrist", "wrist_twist", "neck", "trunk", "legs")
 TABLE_SCORES = ("posture_a", "posture_b", "muscle_use", "force", "score_c", "score_d")

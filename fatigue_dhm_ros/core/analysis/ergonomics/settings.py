@@ -9,8 +9,8 @@ from __future__ import annotations
 from dataclasses import dataclass, fields
 from typing import Any, Mapping
 
-from fatigue_dhm_ros.core.analysis.ergonomics.tables import REBA_COUPLING
-from fatigue_dhm_ros.core.config.params import ParamReader
+from ...config.params import ParamReader
+from .tables import REBA_COUPLING
 
 PREFIX = "ergonomics"
 TRISTATE = ("auto", "true", "false")
