@@ -1,6 +1,7 @@
 """Weighted whole-body LQP (Salini, Padois & Bidaud 2011 style) on the floating human.
 
-Decision vector ``x = [q̈ (nv), f (3 per sole corner, world frame)]``; the joint torques
+Decision vector ``x = [q̈ (nv), f (3 per contact point, world frame)]`` (the points of
+``human.contacts``, core/model/contacts.py: by default the four corners of each sole); the joint torques
 are eliminated, ``τ = S(M q̈ + h − Jcᵀ f − J_extᵀ w_ext)`` (TSID does the same), which makes
 the problem smaller and keeps the torque bounds exact linear rows.
 
@@ -54,7 +55,7 @@ from fatigue_dhm_ros.core.control.tasks import (
 )
 from fatigue_dhm_ros.core.model import names
 from fatigue_dhm_ros.core.model.constants import G
-from fatigue_dhm_ros.core.model.contacts import SoleGeometry
+from fatigue_dhm_ros.core.model.contacts import build_contacts
 
 log = logging.getLogger(__name__)
 
@@ -302,7 +303,7 @@ class LQPController:
         q0 = np.asarray(q0, dtype=float)
         self.state.update(q0, np.zeros(m.nv))
         try:
-            self.soles = SoleGeometry(m, q0)
+            self.soles = build_contacts(human.contacts, m, q0)     # the same points as the physics
         except ValueError as exc:
             raise ParameterError(f"controller: {exc}") from None
         self.nc = self.soles.n_corners

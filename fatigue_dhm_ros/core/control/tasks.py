@@ -20,6 +20,8 @@ import math
 import numpy as np
 import pinocchio as pin
 
+from fatigue_dhm_ros.core.config.registry import register
+
 
 class KinematicState:
     """Everything the tasks and constraints need at one (q, v), computed once per build."""
@@ -83,13 +85,7 @@ def register_task(kind: str):
     The class computes its own error, Jacobian and cost rows and builds itself from its
     parameters with ``from_config(name, config, model, data)`` (config: lqp.FrameTaskConfig;
     model, data: pinocchio at the initial posture); a ParameterError names a bad key."""
-    def add(cls):
-        if kind in TASK_TYPES:
-            raise ValueError(f"task type '{kind}' is registered twice")
-        TASK_TYPES[kind] = cls
-        cls.kind = kind
-        return cls
-    return add
+    return register(TASK_TYPES, "task type", kind)
 
 
 class Task:

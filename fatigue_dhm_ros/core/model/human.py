@@ -47,6 +47,7 @@ from fatigue_dhm_ros.core.model.anthropometry import (
     de_leva_table,
 )
 from fatigue_dhm_ros.core.model.constants import G
+from fatigue_dhm_ros.core.model.contacts import CONTACT_TYPES, DEFAULT_CONTACTS
 from fatigue_dhm_ros.core.model.names import base_name
 from fatigue_dhm_ros.errors import FatigueDHMError
 
@@ -438,6 +439,7 @@ class HumanModel:
     model: pin.Model
     segment_mass: dict
     geometry: dict
+    contacts: str = DEFAULT_CONTACTS     # the foot contact class (core/model/contacts.py)
     coord_q_idx: np.ndarray = field(init=False)
     coord_v_idx: np.ndarray = field(init=False)
     lower: np.ndarray = field(init=False)
@@ -512,35 +514,42 @@ class HumanModel:
 
 @dataclass(frozen=True)
 class HumanConfig:
-    """``human.*``: an ANSUR II ``preset`` or ``stature`` (m), ``mass`` (kg) and ``sex``."""
+    """``human.*``: an ANSUR II ``preset`` or ``stature`` (m), ``mass`` (kg) and ``sex``; the
+    foot ``contacts`` (a class registered in core/model/contacts.py)."""
 
     preset: str = ""
     stature: float = 1.75
     mass: float = 75.0
     sex: str = "male"
     prefix: str = "human"
+    contacts: str = DEFAULT_CONTACTS
 
     @classmethod
     def from_params(cls, flat, prefix: str = "human") -> "HumanConfig":
         r = ParamReader(flat, prefix)
         preset = r.string("preset", cls.preset)
+        contacts = r.string("contacts", cls.contacts, choices=tuple(CONTACT_TYPES),
+                            description="foot-ground contact points of physics and controller, by the name "
+                                        "of their registered class (core/model/contacts.py)")
         if preset:      # a preset fixes stature, mass and sex: none of them is read (nor resolved)
             if r.has("stature") or r.has("mass"):
                 raise ParameterError(f"give either '{prefix}.preset' or stature/mass, not both")
             if r.has("sex"):
                 raise ParameterError(f"give either '{prefix}.preset' or sex, not both (the preset fixes the sex)")
             r.check_no_unknown()
-            return cls(preset, prefix=prefix)
+            return cls(preset, prefix=prefix, contacts=contacts)
         stature, mass, sex = r.number("stature", cls.stature), r.number("mass", cls.mass), r.string("sex", cls.sex)
         r.check_no_unknown()
-        return cls(preset, stature, mass, sex, prefix)
+        return cls(preset, stature, mass, sex, prefix, contacts)
 
     def build(self) -> HumanModel:
         """The human model of this operator (ParameterError naming the section)."""
         try:
-            return build_preset(self.preset) if self.preset else build_human(self.stature, self.mass, self.sex)
+            human = build_preset(self.preset) if self.preset else build_human(self.stature, self.mass, self.sex)
         except HumanModelError as exc:
             raise ParameterError(f"parameter '{self.prefix}': {exc}") from exc
+        human.contacts = self.contacts
+        return human
 
 
 def _check(stature: float, mass: float, sex: str) -> None:

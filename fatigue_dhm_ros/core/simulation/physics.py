@@ -3,7 +3,8 @@
 Two contact models (``physics.contact_model``):
 
 ``point`` (default)
-    Unilateral frictional point contacts at the four sole corners of each foot against
+    Unilateral frictional point contacts at the contact points of each foot
+    (``human.contacts``, core/model/contacts.py; by default the four sole corners) against
     the ground plane z = 0. Time stepping at velocity level (Stewart-Trinkle /
     Anitescu): each substep computes the free velocity ``v_f = v + h M⁻¹(τ - nle)``, the
     Delassus matrix ``G = J M⁻¹ Jᵀ`` of the corner points and solves the convex contact
@@ -38,7 +39,7 @@ import pinocchio as pin
 
 from fatigue_dhm_ros.core.config.params import ParamReader, sim_dt
 from fatigue_dhm_ros.core.model import names
-from fatigue_dhm_ros.core.model.contacts import SoleGeometry, frame_id
+from fatigue_dhm_ros.core.model.contacts import build_contacts, frame_id
 from fatigue_dhm_ros.core.simulation.perturbation import PerturbationSchedule
 from fatigue_dhm_ros.errors import RunError
 
@@ -144,7 +145,7 @@ class Physics:
         self._v_bound[self._vidx] = self._vel_limit
         self._tau_gen = np.zeros(m.nv)
 
-        self.soles = SoleGeometry(m, q0)
+        self.soles = build_contacts(human.contacts, m, q0)     # human.contacts: the contact points
         self._sole_ids = self.soles.sole_ids
         self._corner_foot = self.soles.corner_foot
         self.external_bodies = schedule.bodies
