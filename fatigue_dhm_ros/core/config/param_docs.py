@@ -54,7 +54,7 @@ PARAM_DOCS: tuple[tuple[str, str, str], ...] = (
     ("physics.contact_distance", "m", "sole corners higher than this above the floor are not in contact"),
     ("physics.baumgarte_kp", "1/s²", "Baumgarte position gain of the rigid6d contact"),
     ("physics.baumgarte_kd", "1/s", "Baumgarte velocity gain of the rigid6d contact"),
-    ("physics.joint_damping", "N·m·s/rad", "passive viscous damping of every coordinate"),
+    ("physics.joint_damping", "N·m·s/rad", "passive viscous damping of every coordinate (unknown to the controller)"),
     ("physics.velocity_limit_factor", _1, "the run diverged when a joint speed exceeds this times its limit"),
     ("physics.max_base_velocity", "m/s", "the run diverged when the pelvis moves faster (linear m/s, angular rad/s)"),
     ("physics.min_pelvis_height_ratio", _1, "the run diverged when the pelvis falls below this times its start height"),
@@ -64,7 +64,7 @@ PARAM_DOCS: tuple[tuple[str, str, str], ...] = (
     ("controller.solver_tolerance", _1, "solver tolerance (daqp primal tolerance; osqp/proxqp eps_abs)"),
     ("controller.warm_start", "", "start each QP from the previous solution"),
     ("controller.friction", _1, "friction coefficient the controller assumes (at most physics.friction)"),
-    ("controller.fz_min", "N", "minimum normal force at each sole corner"),
+    ("controller.fz_min", "N", "minimum normal force at each contact point (sole corner)"),
     ("controller.contact_kd", "1/s", "damping of residual foot velocity in the contact rows"),
     ("controller.joint_limit_horizon", "s", "horizon over which joint limits bound the acceleration"),
     ("controller.relax_weight", _1, "weight of the slack that relaxes an infeasible hard problem"),
@@ -85,17 +85,29 @@ PARAM_DOCS: tuple[tuple[str, str, str], ...] = (
     ("controller.tasks.*.relative_to", "", "frame whose motion the target follows ('' = fixed in the world)"),
     ("controller.tasks.*.target", "m", "target position in world axes ([] = the initial position)"),
     ("controller.tasks.*.orientation_weight", _1, "cost weight of the task frame's orientation error"),
+    ("controller.tasks.contact_forces.weight", _1, "cost weight pulling the contact forces towards an even share "
+     "of m·g; keep it at most 1e-4: larger weights resist the CoP shifts balance needs (at 1e-3 the body falls "
+     "under the 15 N push)"),
+    ("controller.tasks.torque.weight", _1, "cost weight of the torque regularisation Σ (τ_i / effort_limit_i)²"),
     ("controller.tasks.*.weight", _1, "cost weight of this task in the LQP"),
     ("controller.tasks.*.kp", "1/s²", "stiffness of the task's PD acceleration reference"),
     ("controller.tasks.*.kd", "1/s", "damping of the task's PD acceleration reference"),
     # fatigue (core/model/fatigue.py FatigueConfig: 3CC, Xia & Frey-Law 2008; Looft et al. 2018)
+    ("fatigue.groups.trapezius.F", "1/s", "3CC fatigue rate F of the girdle elevators: no published fit, the "
+     "shoulder row scaled to the endurance time of Hummel et al. 2005 (360 s at 30 % MVC); unit map only"),
+    ("fatigue.groups.trapezius.R", "1/s", "3CC recovery rate R of the girdle elevators: the shoulder row scaled "
+     "like F (keeps its fatigue threshold R/(F+R))"),
+    ("fatigue.groups.general.[FR]", "1/s", "3CC rate of MyoSuite's pooled row (not in Frey-Law et al. 2012, "
+     "not traceable to a publication; no coordinate uses it by default)"),
     ("fatigue.groups.*.F", "1/s", "3CC fatigue rate F of this joint group (Frey-Law et al. 2012)"),
     ("fatigue.groups.*.R", "1/s", "3CC recovery rate R of this joint group (Frey-Law et al. 2012)"),
-    ("fatigue.groups.*.r", _1, "rest recovery multiplier r of this joint group (Looft et al. 2018)"),
+    ("fatigue.groups.*.r", _1, "rest recovery multiplier r of this joint group (Looft et al. 2018; "
+     "values: Looft & Frey-Law 2020)"),
     ("fatigue.group_of.*", "", "3CC joint group whose rates this coordinate uses"),
     ("fatigue.units.*.directions", "", "coordinate directions (e.g. arm_flex_r+) this muscle-group unit serves"),
     ("fatigue.units.*.row", "", "3CC group whose F, R, r this unit uses (default: its first coordinate's)"),
-    ("fatigue.exertion.units", "", "3CC units the Borg CR-10 proxy rates (unit names or 'all')"),
+    ("fatigue.exertion.units", "", "3CC units the Borg CR-10 proxy rates (unit names, e.g. deltoid_ant_mid_r, "
+     "or arm_rot_r+ for a direction in no unit; or 'all')"),
     ("fatigue.coordinates", "", "coordinates whose capacity fatigues (names, 'all' or 'none')"),
     ("fatigue.imposed.coordinates", "", "coordinates whose capacity follows the imposed 3CC curve"),
     ("fatigue.imposed.load", _1, "constant target load of the imposed curve, fraction of MVC"),
@@ -116,12 +128,15 @@ PARAM_DOCS: tuple[tuple[str, str, str], ...] = (
     ("strength.opensim.resolution", "rad", "angle grid of the tabulated OpenSim torque"),
     ("strength.opensim.scale_to_operator", "", "scale the OpenSim model's torques to the operator"),
     # motor noise (core/simulation/motor_noise.py)
-    ("motor_noise.enabled", "", "add signal-dependent motor noise to the sent torques"),
+    ("motor_noise.enabled", "", "add signal-dependent motor noise where the body receives the torque (false: the "
+     "body receives the command bit for bit)"),
     ("motor_noise.seed", "", "seed of the noise generator (same seed, same run)"),
-    ("motor_noise.signal_dependent", _1, "noise SD per unit |torque| (Harris & Wolpert 1998)"),
+    ("motor_noise.signal_dependent", _1, "k: noise SD per unit |torque| of the command (Harris & Wolpert 1998; "
+     "coefficient of Fischer et al. 2021 after van Beers et al. 2004)"),
     ("motor_noise.constant_of.*", "N·m", "constant noise SD of this coordinate"),
-    ("motor_noise.constant", "N·m", "constant noise SD of every coordinate"),
-    ("motor_noise.time_constant", "s", "low-pass time constant of the noise"),
+    ("motor_noise.constant", "N·m", "c: constant noise SD of every coordinate (a choice, unverified)"),
+    ("motor_noise.time_constant", "s", "T of the first-order muscle-like low-pass of the noise (Thelen 2003: "
+     "activation 0.015, deactivation 0.05 s)"),
     ("motor_noise.coordinates", "", "coordinates that get noise (names, 'all' or 'none')"),
     # perturbations (core/simulation/perturbation.py)
     ("perturbations.names", "", "names of the scheduled external wrenches"),
@@ -155,22 +170,33 @@ PARAM_DOCS: tuple[tuple[str, str, str], ...] = (
     ("task.*.scale", "", "body length (landmark) the scaled offset is measured in"),
     ("task.*.orientation_rpy", "rad", "target orientation of the hand, roll pitch yaw"),
     # ergonomics (core/analysis/ergonomics/settings.py; used by analyze and report; docs/guide/ergonomics.md)
-    ("ergonomics.neutral_deg", "deg", "within this angle a joint counts as neutral / upright / not extended"),
-    ("ergonomics.flag_deg", "deg", "twist, side-bend and wrist deviation count from this angle"),
-    ("ergonomics.abduction_deg", "deg", "upper arm abducted from this angle out of the sagittal plane"),
-    ("ergonomics.shoulder_raise_deg", "deg", "shoulder raised from this sternoclavicular elevation"),
-    ("ergonomics.arm_rotation_deg", "deg", "REBA arm rotated from this humeral rotation"),
-    ("ergonomics.wrist_twist_end_deg", "deg", "wrist twist at or near the end of range from this angle"),
+    ("ergonomics.neutral_deg", "deg", "within this angle a joint counts as neutral / upright / not extended (wrist "
+     "neutral, trunk erect, neck in extension): an observer's resolution; a continuous model is never exactly at 0"),
+    ("ergonomics.flag_deg", "deg", "twist, side-bend and wrist deviation count from this angle: EN 1005-4's "
+     "\"clearly visible\" threshold for trunk side-bend and twist"),
+    ("ergonomics.abduction_deg", "deg", "upper arm abducted from this angle out of the sagittal plane: the width "
+     "of RULA's neutral upper-arm band"),
+    ("ergonomics.shoulder_raise_deg", "deg", "shoulder raised from this sternoclavicular elevation: a quarter of "
+     "the model's elevation range (a modelling choice; no published threshold)"),
+    ("ergonomics.arm_rotation_deg", "deg", "REBA arm rotated from this humeral rotation: half the "
+     "external-rotation range (a modelling choice)"),
+    ("ergonomics.wrist_twist_end_deg", "deg", "wrist twist at or near the end of range from this angle: three "
+     "quarters of the model's pronation/supination range"),
     ("ergonomics.out_to_side_m", "m", "lower arm out to the side when the hand is this far outward of the shoulder"),
     ("ergonomics.balanced_fraction", _1, "RULA legs balanced when each foot carries at least this weight fraction"),
-    ("ergonomics.support_fraction", _1, "REBA bilateral weight bearing when each foot carries at least this fraction"),
+    ("ergonomics.support_fraction", _1, "REBA bilateral weight bearing when each foot carries at least this "
+     "fraction (less: feather weight-bearing, unilateral)"),
     ("ergonomics.arm_supported", "", "upper arm supported or person leaning (RULA/REBA -1)"),
-    ("ergonomics.coupling", "", "REBA coupling of the load: good, fair, poor or unacceptable"),
-    ("ergonomics.static", "", "posture held (RULA muscle use, REBA static +1, ISO 11226): auto, true or false"),
-    ("ergonomics.repeated", "", "action repeated 4/min or more (RULA muscle use, REBA +1): auto, true or false"),
-    ("ergonomics.rapid_changes", "", "REBA rapid large-range changes or unstable base (+1)"),
+    ("ergonomics.coupling", "", "REBA coupling of the load: good 0, fair 1, poor 2, unacceptable 3"),
+    ("ergonomics.static", "", "posture held (RULA muscle use, REBA static +1, ISO 11226 applied): auto = the run "
+     "has no task cycles and lasts more than 1 min, true or false"),
+    ("ergonomics.repeated", "", "action repeated 4/min or more (RULA muscle use, REBA +1): auto = task cycles at "
+     "4/min or more, true or false"),
+    ("ergonomics.rapid_changes", "", "REBA rapid large-range changes or unstable base (+1); fatigue-dhm ergonomics "
+     "--rapid-changes"),
     ("ergonomics.shock", "", "load with shock or rapid build-up (RULA force 3, REBA load +1)"),
-    ("ergonomics.frequency_per_min", "1/min", "EN 1005-4 movement frequency; < 0: from the task cycles"),
+    ("ergonomics.frequency_per_min", "1/min", "EN 1005-4 movement frequency; < 0: from the task cycles "
+     "(/dhm/task_state), 0 without cycles"),
     ("ergonomics.sides", "", "arms assessed: auto (those with a hand task or load), r, l or both"),
 )
 """(key pattern, unit, description), first match wins."""

@@ -283,7 +283,8 @@ class FatigueConfig:
             L_R=rd.number("L_R", L_DEFAULT, minimum=0.0, exclusive_minimum=True),
             unit_map=unit_map,
             exertion=rd.boolean("exertion.enabled", False, description="publish the perceived-exertion "
-                                "proxy (/dhm/exertion) and the unit states (/dhm/fatigue_units)"),
+                                "proxy (/dhm/exertion) and the unit states (/dhm/fatigue_units); always on with "
+                                "task.stop.criterion: exertion"),
             exertion_smoothing=rd.number("exertion.smoothing", EXERTION_SMOOTHING_S, minimum=0.0, unit="s",
                                          description="time constant of the first-order low-pass on the "
                                          "Borg CR-10 proxy (0: none)"),
