@@ -16,10 +16,10 @@ import pinocchio as pin
 
 from fatigue_dhm_ros import messages
 from fatigue_dhm_ros.core.analysis.indicators import human_from_params, pinocchio_configuration
-from fatigue_dhm_ros.core.analysis.task_analysis import task_spec_from_params
 from fatigue_dhm_ros.core.bagio.bag import open_bag, params_from_metadata
 from fatigue_dhm_ros.core.control import ControllerConfig
 from fatigue_dhm_ros.core.model import names
+from fatigue_dhm_ros.core.runtime.config_tree import task_run_config
 
 TOPICS = {messages.JOINT_STATES: "js", messages.BASE_STATE: "base", messages.TORQUE_COMMAND: "tau",
           messages.DESIRED_TORQUE: "tau_des", messages.FATIGUE_STATE: "fs", messages.TASK_ERRORS: "err",
@@ -69,7 +69,7 @@ def main():
     path, n = sys.argv[1], int(sys.argv[2]) if len(sys.argv) > 2 else 10
     with open_bag(path) as bag:
         params = params_from_metadata(bag.metadata)
-        spec, human = task_spec_from_params(params), human_from_params(params)
+        spec, human = task_run_config(params).task, human_from_params(params)
         dt, cs = spec.dt, spec.cycle_steps
         last = round(bag.end_ns * 1e-9 / dt)
         complete = (last + 1) // cs

@@ -30,10 +30,10 @@ def test_cycle_envelopes_are_percentiles_of_the_runs_cycle_means(study_dir):
     """At 0 %, 50 % and 100 % of a cycle the normalised samples fall on stored samples: the
     envelope there equals the percentile over runs of the mean over cycles 1-2 (early) and
     3-4 (late) of the samples looked up by time (cycle c spans [c T, (c + 1) T), T the cycle)."""
-    from fatigue_dhm_ros.core.analysis.task_analysis import task_spec_from_params
+    from fatigue_dhm_ros.core.runtime.config_tree import task_run_config
 
     study, out, summary = study_dir
-    cycle_s = task_spec_from_params(study.base).cycle_duration      # fuller_reaching: 1 s + 1 s
+    cycle_s = task_run_config(study.base).task.cycle_duration      # fuller_reaching: 1 s + 1 s
     assert all(r["status"] == "ok" for r in summary["runs"]), [r["error"] for r in summary["runs"]]
     cyc = summary["envelopes"]["cycles"]
     assert cyc["runs"] == 4 and cyc["runs_without_cycles"] == 0

@@ -113,3 +113,25 @@ def test_analyze_a_task_bag(tmp_path):
         assert (out / name).is_file(), name
     # early vs late needs 3 complete cycles (cycle 0, one early, one late): not in 4.5 s
     assert not (out / "task_early_late.png").exists() and "early_late_cycles" in task
+
+
+def test_the_task_configuration_comes_from_the_tree_not_from_the_analysis():
+    """core/analysis/task_analysis.py parses no parameter: its caller passes the run's tree
+    (core/runtime/config_tree.py task_run_config), whose task is the loop's, or None without a
+    task section; a bad task key is an AnalysisError naming it."""
+    import ast
+    from pathlib import Path
+
+    from fatigue_dhm_ros.core.config.params import load_params
+    from fatigue_dhm_ros.core.runtime.config_tree import ScenarioConfig, task_run_config
+
+    source = (Path(__file__).resolve().parents[1] / "fatigue_dhm_ros" / "core" / "analysis" / "task_analysis.py")
+    called = {node.func.attr if isinstance(node.func, ast.Attribute) else getattr(node.func, "id", "")
+              for node in ast.walk(ast.parse(source.read_text())) if isinstance(node, ast.Call)}
+    assert not called & {"from_params", "ParamReader", "parse_task", "sim_dt"}, called
+    flat = load_params(Path(__file__).resolve().parents[1] / "config" / "fuller_reaching.yaml")
+    config = task_run_config(flat)
+    assert config.task == ScenarioConfig.from_params(flat).task and config.task.phases[0].name == "distal"
+    assert task_run_config({"human.stature": 1.8, "dt": 0.01}) is None      # no task: the rest is not read
+    with pytest.raises(AnalysisError, match=r"task\.cycles"):
+        task_run_config({**flat, "task.cycles": -1})

@@ -24,7 +24,7 @@ from fatigue_dhm_ros.core.analysis.indicators import AnalysisError
 from fatigue_dhm_ros.core.model import names
 
 from ..core.analysis.indicators import human_from_params
-from ..core.runtime.config_tree import ScenarioConfig
+from ..core.runtime.config_tree import ScenarioConfig, task_run_config
 
 FORMAT = 1
 
@@ -72,7 +72,7 @@ def run_of(run_dir: Path, result: dict) -> SimpleNamespace:
                           steps=np.rint(times / float(params.get("sim.dt", 0.01))).astype(int),
                           capacity=np.asarray(sig["capacity"], dtype=float) if "capacity" in sig else None,
                           tau_cmd=np.asarray(sig["tau_cmd"], dtype=float) if "tau_cmd" in sig else None,
-                          # stored since result format 2; else assess rebuilds it from the task parameters
+                          # stored since result format 2; else assess rebuilds it from the run's task
                           task_state=np.asarray(sig["task_state"], dtype=float) if "task_state" in sig else None)
     return run
 
@@ -91,8 +91,10 @@ def assess_study(study: Path, window: float | None = None) -> dict[str, Any]:
         rd = study / "runs" / entry["id"]
         result = json.loads((rd / "result.json").read_text())
         run = run_of(rd, result)
+        config = task_run_config(run.params)
         out.append({"result": result, "run": run,
-                    "assessment": assess_run(run, human=human_from_params(run.params), window=window)})
+                    "assessment": assess_run(run, human=human_from_params(run.params), window=window,
+                                             task=None if config is None else config.task)})
     if not out:
         raise AnalysisError(f"{study}: the study has no finished ('ok') run")
     return {"summary": doc, "runs": out}

@@ -48,9 +48,9 @@ from fatigue_dhm_ros.share import config_dir
 from .. import messages
 from ..core.analysis.capable import operator_stop
 from ..core.analysis.indicators import AnalysisError, binding_onsets, body_trajectories
-from ..core.analysis.task_analysis import task_spec_from_params
 from ..core.bagio.bag import BagWriter
 from ..core.model.fatigue import FatigueConfig
+from ..core.runtime.config_tree import task_run_config
 from ..core.runtime.loop import Loop
 from ..core.runtime.provenance import run_metadata, software
 from ..core.runtime.scenario import Scenario
@@ -230,9 +230,10 @@ def _check_cycle_sampling(base: Mapping[str, Any], decimation: int) -> None:
     the cycle envelopes (core/analysis/cycle_envelopes.py): ParameterError naming the key otherwise."""
 
     try:
-        spec = task_spec_from_params(base)
+        config = task_run_config(base)
     except AnalysisError:
         return      # the base's own check (_check_runs) names the wrong task key
+    spec = None if config is None else config.task
     if spec is not None and spec.cycle_steps % decimation:
         raise ParameterError(f"parameter '{PREFIX}.output.decimation' ({decimation}) must divide the task's "
                              f"cycle of {spec.cycle_steps} steps ({spec.cycle_duration:g} s), so that every "

@@ -279,9 +279,11 @@ def analyze_run(run, out: str | Path, window: float | None = None, kinematics: b
 def _ergonomics(run, window, summary, out: Path, written: list[Path], plots: bool = True) -> None:
     """summary["ergonomics"] (core/analysis/ergonomics/assess.py) and its plots."""
     from fatigue_dhm_ros.core.analysis.ergonomics.assess import assess_run, for_summary
+    from fatigue_dhm_ros.core.runtime.config_tree import task_run_config
     from fatigue_dhm_ros.tools.ergonomics_plots import plot_assessment
 
-    assessment = assess_run(run, window=window)
+    config = task_run_config(run.params)
+    assessment = assess_run(run, window=window, task=None if config is None else config.task)
     if plots:
         plot_assessment(assessment, out, written)
     summary["ergonomics"] = analysis.to_jsonable(for_summary(assessment))

@@ -446,9 +446,10 @@ def report_bag(bag: Path, tmp: Path, analysis_dir: Path | None = None) -> str:
                                rv.bag_caveats(summary, run.params))]
     if getattr(run, "q", None) is not None:
         from fatigue_dhm_ros.core.analysis.indicators import human_from_params
-        from fatigue_dhm_ros.core.analysis.task_analysis import read_task_state, task_spec_from_params
+        from fatigue_dhm_ros.core.analysis.task_analysis import read_task_state
+        from fatigue_dhm_ros.core.runtime.config_tree import task_run_config
 
-        ts = read_task_state(run.path, run.steps) if task_spec_from_params(run.params) is not None else None
+        ts = read_task_state(run.path, run.steps) if task_run_config(run.params) is not None else None
         sections.append(_stick_section(human_from_params(run.params), run.times, run.q, run.base, ts, tmp,
                                        _operator(run.params)))
     sections += [_scenario_section(run, summary), _verdict(asmt["verdict"]), _fatigue_section(summary, files),

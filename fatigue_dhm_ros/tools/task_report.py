@@ -27,6 +27,7 @@ from pathlib import Path
 import numpy as np
 
 from fatigue_dhm_ros.core.analysis import task_analysis as ta
+from fatigue_dhm_ros.core.runtime.config_tree import task_run_config
 
 BLOCK_CYCLES = 10
 """Cycles per block of the tubes and of the early/late comparison."""
@@ -54,10 +55,11 @@ def _normalised_cycles(x, segments):
 def add_task(run, out: Path, written: list, summary: dict, plots: bool = True) -> None:
     """Put ``task`` into ``summary`` and write the task plots (``plots``; nothing for a run
     without a task)."""
-    if ta.task_spec_from_params(run.params) is None:
+    config = task_run_config(run.params)       # the run's configuration tree (None: no task)
+    if config is None:
         return
     exertion = ta.read_exertion(run.path, run.steps)
-    task = ta.task_summary(run, ta.read_task_state(run.path, run.steps), exertion=exertion)
+    task = ta.task_summary(run, config, ta.read_task_state(run.path, run.steps), exertion=exertion)
     if task is None:
         return
     arrays = task.pop("_arrays")

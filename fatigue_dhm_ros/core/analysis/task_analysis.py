@@ -4,7 +4,9 @@
   (``cycle``, ``phase``, ``phase_time``; docs/reference/contract.md), so a bag alone is enough;
   :func:`task_state_from_params` rebuilds those rows from the task parameters for a bag
   recorded without the topic (they are a function of the step index).
-- :func:`task_summary` gives, per cycle, its start and end time, the angle range and the
+- :func:`task_summary` (of a run and its configuration tree, core/runtime/config_tree.py
+  ``task_run_config``, which the caller parses: the analysis reads no parameter itself) gives,
+  per cycle, its start and end time, the angle range and the
   moment range of every coordinate and the controlled frames' miss distance at each
   target (at the last step of the phase, as the stop criterion measures it,
   core/control/task_plan.py), and the run's ``stopped_at_s`` and ``stop_reason``;
@@ -37,24 +39,11 @@ from fatigue_dhm_ros.core.analysis.indicators import (
 
 from ... import messages
 from ..bagio.bag import BagError, open_bag
-from ..config.params import ParameterError, ParamReader, sim_dt
-from ..control import ControllerConfig
-from ..control.task_plan import TaskPlan, TaskRunner, frame_tasks_of, parse_task
+from ..control.task_plan import TaskPlan, TaskRunner, frame_tasks_of
 from ..model.exertion import BORG_LEVELS, first_reaching
-from ..model.fatigue import FatigueConfig
 
 NORMALISED_POINTS = 101
 """Samples of a time-normalised cycle: 0, 1, ..., 100 % of its duration."""
-
-
-def task_spec_from_params(params: Mapping[str, Any]):
-    """The run's TaskSpec from its flat parameters, None when it has no task section."""
-
-    try:
-        dt = sim_dt(ParamReader(params, "sim"))
-        return parse_task(params, dt, ControllerConfig.from_params(params).frame_tasks)
-    except ParameterError as exc:
-        raise AnalysisError(f"the bag's task parameters do not parse: {exc}") from None
 
 
 def task_state_from_params(spec, steps: np.ndarray) -> np.ndarray:
@@ -164,17 +153,19 @@ def replay_stop(run, plan, human):
     return runner
 
 
-def task_summary(run, task_state: np.ndarray | None = None, human=None,
+def task_summary(run, config, task_state: np.ndarray | None = None, human=None,
                  exertion: np.ndarray | None = None) -> dict[str, Any] | None:
     """The ``task`` entry of summary.json (module doc), plus the arrays the plots need
     under ``_arrays`` (removed before writing); None for a run without a task section.
+    ``config``: the run's configuration tree (core/runtime/config_tree.py ScenarioConfig: its
+    ``task``, ``controller``, ``fatigue`` and ``sim`` configs; None: no task).
     ``exertion``: the run's /dhm/exertion rows (T, 3), which decide an exertion stop."""
 
-    spec = task_spec_from_params(run.params)
+    spec = None if config is None else config.task
     if spec is None:
         return None
     human = human if human is not None else human_from_params(run.params)
-    frames, axes = frame_tasks_of(ControllerConfig.from_params(run.params))
+    frames, axes = frame_tasks_of(config.controller)
     plan = TaskPlan.build(spec, human, frames, axes=axes)
     source = "/dhm/task_state"
     if task_state is None:
@@ -201,11 +192,11 @@ def task_summary(run, task_state: np.ndarray | None = None, human=None,
             "miss_m": misses,
         })
     planned_end = run.steps[-1] + 1 >= (spec.end_step or np.inf)
-    sim_end = round(float(run.params.get("sim.duration", np.inf)) / spec.dt) if "sim.duration" in run.params else None
+    sim_end = round(config.sim.duration / spec.dt) if "sim.duration" in config.params else None
     exertion_reason = None
     if spec.stop.criterion == "exertion" and exertion is not None and len(exertion):
         exertion_reason = spec.stop.exertion_reason(int(run.steps[-1]), exertion[-1],
-                                                    FatigueConfig.from_params(run.params).unit_map.names)
+                                                    config.fatigue.unit_map.names)
     if runner.stop_reason is not None:
         reason = runner.stop_reason
     elif exertion_reason is not None:

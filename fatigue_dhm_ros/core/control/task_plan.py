@@ -241,10 +241,15 @@ def _vec3(r: ParamReader, key: str, default) -> tuple:
     return tuple(r.numbers(key, default, length=3))
 
 
+def has_task_section(flat) -> bool:
+    """Whether the flat parameters ``flat`` hold a ``task`` section."""
+    return any(k.startswith(PREFIX + ".") for k in flat)
+
+
 def parse_task(flat, dt: float, frame_tasks) -> TaskSpec | None:
     """The ``task`` section of ``flat`` (None when absent); ``frame_tasks``: names of the
     controller's frame tasks (the "hands" a phase may move). ParameterError naming the key."""
-    if not any(k.startswith(PREFIX + ".") for k in flat):
+    if not has_task_section(flat):
         return None
     r = ParamReader(flat, PREFIX)
     frame_tasks = tuple(frame_tasks)

@@ -40,11 +40,12 @@ from types import MappingProxyType
 from typing import Any, Mapping
 
 from fatigue_dhm_ros.core.analysis.ergonomics.settings import ErgonomicsSettings
+from fatigue_dhm_ros.core.analysis.indicators import AnalysisError
 from fatigue_dhm_ros.core.bagio.formats import COMPRESSIONS, STORAGE_NAMES
 from fatigue_dhm_ros.core.config.param_docs import param_doc
 from fatigue_dhm_ros.core.config.params import ParameterError, ParamReader, ReadKey, RecordingParams, sim_dt
 from fatigue_dhm_ros.core.control.lqp import ControllerConfig
-from fatigue_dhm_ros.core.control.task_plan import TaskSpec, finite_duration, parse_task
+from fatigue_dhm_ros.core.control.task_plan import TaskSpec, finite_duration, has_task_section, parse_task
 from fatigue_dhm_ros.core.model import names
 from fatigue_dhm_ros.core.model.fatigue import FatigueConfig
 from fatigue_dhm_ros.core.model.human import HumanConfig
@@ -258,6 +259,20 @@ class ScenarioConfig:
     def external_bodies(self) -> tuple[str, ...]:
         """The body axis of /dhm/external_wrench (PerturbationSchedule.bodies)."""
         return self.perturbation_schedule().bodies
+
+
+def task_run_config(params: Mapping[str, Any]) -> ScenarioConfig | None:
+    """The configuration tree of a recorded run's parameters (a bag's metadata, a study run's
+    result) for the analysis of its task (core/analysis/task_analysis.py takes it from here),
+    None when they hold no ``task`` section (then the analysis needs none of the tree, and a bag
+    written by other means may hold any parameters); AnalysisError naming the key when they do
+    not parse."""
+    if not has_task_section(params):
+        return None
+    try:
+        return ScenarioConfig.from_params(params)
+    except ParameterError as exc:
+        raise AnalysisError(f"the run's parameters do not parse: {exc}") from None
 
 
 def declarations(flat: Mapping[str, Any]) -> dict[str, ReadKey]:

@@ -25,7 +25,7 @@ from fatigue_dhm_ros.core.model.constants import G  # kg-force of a hand force: 
 
 from ...config.params import ParameterError
 from ..indicators import AnalysisError, default_window, human_from_params, windows
-from ..task_analysis import task_spec_from_params, task_state_from_params
+from ..task_analysis import task_state_from_params
 
 METHOD_PARTS = {
     "rula": rula.PARTS + ("final", "action_level"),
@@ -45,19 +45,19 @@ class TaskFactors:
     source: str
 
 
-def task_state_of(run) -> np.ndarray | None:
+def task_state_of(run, task=None) -> np.ndarray | None:
     """(T, 3) cycle, phase, phase_time: the bag's /dhm/task_state (``run.task_state``), or
-    rebuilt from the run's task parameters (core/analysis/task_analysis.py), or None without a task."""
+    rebuilt from the run's ``task`` (its TaskSpec, from the configuration tree the caller
+    parsed: core/runtime/config_tree.py task_run_config), or None without a task."""
     ts = getattr(run, "task_state", None)
     if ts is not None and np.asarray(ts).size:
         return np.asarray(ts, dtype=float)
-    spec = task_spec_from_params(getattr(run, "params", {}))
-    return None if spec is None else task_state_from_params(spec, run.steps)
+    return None if task is None else task_state_from_params(task, run.steps)
 
 
-def cycle_index(run) -> np.ndarray | None:
+def cycle_index(run, task=None) -> np.ndarray | None:
     """(T,) cycle of every step (task state column 0), or None without a task."""
-    ts = task_state_of(run)
+    ts = task_state_of(run, task)
     if ts is None:
         return None
     ts = np.asarray(ts, dtype=float)
@@ -200,8 +200,9 @@ def per_group_max(scores, groups: np.ndarray) -> list[dict[str, Any]]:
 
 
 def assess_run(run, cfg: ErgonomicsSettings | None = None, human=None, window: float | None = None,
-               nominal_s: float | None = None) -> dict[str, Any]:
-    """The ergonomic assessment of a run (JSON-ready after ``analysis.to_jsonable``)."""
+               nominal_s: float | None = None, task=None) -> dict[str, Any]:
+    """The ergonomic assessment of a run (JSON-ready after ``analysis.to_jsonable``); ``task``:
+    the run's TaskSpec (None: none), whose cycles count when the run has no task_state."""
 
     try:
         cfg = cfg or ErgonomicsSettings.from_params(getattr(run, "params", {}))
@@ -212,7 +213,7 @@ def assess_run(run, cfg: ErgonomicsSettings | None = None, human=None, window: f
     window = default_window(times) if window is None else float(window)
     nominal_s = window if nominal_s is None else float(nominal_s)
     a = body_angles(human, run.q, run.base, getattr(run, "contact_wrenches", None))
-    cycles = cycle_index(run)
+    cycles = cycle_index(run, task)
     factors = task_factors(times, cycles, cfg)
     loads = hand_loads_kg(run)
     sides = working_sides(run, loads, cfg)
