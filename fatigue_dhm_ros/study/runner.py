@@ -34,7 +34,6 @@ import numpy as np
 from .. import messages
 from ..core.analysis.capable import BORG_STOP, operator_stop
 from ..core.analysis.indicators import AnalysisError, binding_onsets, body_trajectories
-from ..core.analysis.task_analysis import task_spec_from_params
 from ..core.bagio.bag import BagError, BagWriter, open_bag
 from ..core.bagio.rundata import RunDataError, parse_metadata
 from ..core.config.params import ParameterError, ParamReader, load_params, sim_dt
@@ -51,6 +50,7 @@ from ..core.model.population import (
     presets,
     sample,
 )
+from ..core.runtime.config_tree import task_run_config
 from ..core.runtime.loop import Loop
 from ..core.runtime.provenance import run_metadata, software
 from ..core.runtime.scenario import Scenario
@@ -232,9 +232,10 @@ def _check_cycle_sampling(base: Mapping[str, Any], decimation: int) -> None:
     the cycle envelopes (core/analysis/cycle_envelopes.py): ParameterError naming the key otherwise."""
 
     try:
-        spec = task_spec_from_params(base)
+        config = task_run_config(base)
     except AnalysisError:
         return      # the base's own check (_check_runs) names the wrong task key
+    spec = None if config is None else config.task
     if spec is not None and spec.cycle_steps % decimation:
         raise ParameterError(f"parameter '{PREFIX}.output.decimation' ({decimation}) must divide the task's "
                              f"cycle of {spec.cycle_steps} steps ({spec.cycle_duration:g} s), so that every "

@@ -1,6 +1,7 @@
 """Weighted whole-body LQP (Salini, Padois & Bidaud 2011 style) on the floating human.
 
-Decision vector ``x = [q̈ (nv), f (3 per sole corner, world frame)]``; the joint torques
+Decision vector ``x = [q̈ (nv), f (3 per contact point, world frame)]`` (the points of
+``human.contacts``, core/model/contacts.py: by default the four corners of each sole); the joint torques
 are eliminated, ``τ = S(M q̈ + h − Jcᵀ f − J_extᵀ w_ext)`` (TSID does the same), which makes
 the problem smaller and keeps the torque bounds exact linear rows.
 
@@ -41,7 +42,7 @@ from scipy.linalg.blas import dgemm as _dgemm
 from ..config.params import ParameterError, ParamReader
 from ..model import names
 from ..model.constants import G
-from ..model.contacts import SoleGeometry
+from ..model.contacts import build_contacts
 from .axis_task import (
     axis_indices,  # (importing axis_task registers the frame_axes task type)
 )
@@ -302,7 +303,7 @@ class LQPController:
         q0 = np.asarray(q0, dtype=float)
         self.state.update(q0, np.zeros(m.nv))
         try:
-            self.soles = SoleGeometry(m, q0)
+            self.soles = build_contacts(human.contacts, m, q0)     # the same points as the physics
         except ValueError as exc:
             raise ParameterError(f"controller: {exc}") from None
         self.nc = self.soles.n_corners

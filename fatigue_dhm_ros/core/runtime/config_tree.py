@@ -40,11 +40,12 @@ from types import MappingProxyType
 from typing import Any, Mapping
 
 from ..analysis.ergonomics.settings import ErgonomicsSettings
+from ..analysis.indicators import AnalysisError
 from ..bagio.formats import COMPRESSIONS, STORAGE_NAMES
 from ..config.param_docs import param_doc
 from ..config.params import ParameterError, ParamReader, ReadKey, RecordingParams, sim_dt
 from ..control.lqp import ControllerConfig
-from ..control.task_plan import TaskSpec, finite_duration, parse_task
+from ..control.task_plan import TaskSpec, finite_duration, has_task_section, parse_task
 from ..model import names
 from ..model.fatigue import FatigueConfig
 from ..model.human import HumanConfig
@@ -258,6 +259,20 @@ class ScenarioConfig:
     def external_bodies(self) -> tuple[str, ...]:
         """The body axis of /dhm/external_wrench (PerturbationSchedule.bodies)."""
         return self.perturbation_schedule().bodies
+
+
+def task_run_config(params: Mapping[str, Any]) -> ScenarioConfig | None:
+    """The configuration tree of a recorded run's parameters (a bag's metadata, a study run's
+    result) for the analysis of its task (core/analysis/task_analysis.py takes it from here),
+    None when they hold no ``task`` section (then the analysis needs none of the tree, and a bag
+    written by other means may hold any parameters); AnalysisError naming the key when they do
+    not parse."""
+    if not has_task_section(params):
+        return None
+    try:
+        return ScenarioConfig.from_params(params)
+    except ParameterError as exc:
+        raise AnalysisError(f"the run's parameters do not parse: {exc}") from None
 
 
 def declarations(flat: Mapping[str, Any]) -> dict[str, ReadKey]:
