@@ -321,6 +321,23 @@ def test_analyze_cli_writes_summary_and_plots(synthetic_bag, tmp_path, capsys):
     assert (out / "run.mot").is_file()
 
 
+def test_analyze_no_plots_writes_the_same_summary_and_no_png(synthetic_bag, tmp_path, capsys):
+    """--no-plots (what the tests that only need a bag to be analysable use): the summary of
+    analyze_run(plots=False) with this window (the hand-made onset of the test above), an empty
+    file list, no PNG written or printed."""
+    from fatigue_dhm_ros.core.rundata import load_run
+    from fatigue_dhm_ros.tools.analyze import analyze_run
+    out = tmp_path / "quick"
+    assert cli(["analyze", str(synthetic_bag), "--out", str(out), "--window", "0.25", "--no-plots"]) == 0
+    s = json.loads((out / "summary.json").read_text())
+    assert s["fatigue"]["fatigued_coordinates"] == ["arm_add_r"]
+    assert s["binding"][0]["onset_time"] == pytest.approx(0.81)
+    assert s["files"] == [] and not list(out.glob("*.png")) and ".png" not in capsys.readouterr().out
+    want, _ = analyze_run(load_run(synthetic_bag), tmp_path / "ref", window=0.25, plots=False)
+    assert {k: v for k, v in s.items() if k != "files"} == json.loads(json.dumps(
+        {k: v for k, v in want.items() if k != "files"}))
+
+
 def test_analyze_cli_bad_bags(tmp_path, capsys):
     assert cli(["analyze", str(tmp_path / "missing"), "--out", str(tmp_path / "o")]) != 0
     err = capsys.readouterr().err

@@ -86,7 +86,7 @@ def test_recorder_writes_compressed_bags_the_tools_read(tmp_path, ros_domain_id)
     assert chunk_compressions(bag) == {"lz4"}
     assert "contract holds: 11 topics, 50 steps" in check_contract(bag)
     assert "params:" in cli("bag", "info", bag).stdout
-    out = cli("analyze", bag, "--out", tmp_path / "analysis", "--no-kinematics")
+    out = cli("analyze", bag, "--out", tmp_path / "analysis", "--no-kinematics", "--no-plots")
     assert out.returncode == 0 and (tmp_path / "analysis" / "summary.json").is_file(), out.stderr
     # a compressed file cut short (a killed recorder) recovers as a prefix of its messages
     rec = recover_bag(_cut(bag, 0.7, tmp_path / "cut"))
@@ -224,7 +224,7 @@ def test_killed_sqlite3_recording_recovers_every_committed_message(tmp_path):
         assert b.metadata["scenario"] == "killed" and b.connections[0].ext.offered_qos_profiles == [bagio.loop_qos()]
     assert len(got) == 51 * len(messages.TOPICS) and got == original[: len(got)]
     assert "Storage id:        sqlite3" in cli("bag", "info", out).stdout
-    res = cli("analyze", out, "--out", tmp_path / "analysis", "--no-kinematics")
+    res = cli("analyze", out, "--out", tmp_path / "analysis", "--no-kinematics", "--no-plots")
     assert res.returncode == 0 and (tmp_path / "analysis" / "summary.json").is_file(), res.stderr
     res = cli("params", out, "-o", tmp_path / "rerun.yaml")
     assert res.returncode == 0 and "sim:" in (tmp_path / "rerun.yaml").read_text(), res.stderr
@@ -350,7 +350,7 @@ def test_recorder_killed_mid_run_recovers_its_steps(tmp_path, ros_domain_id, sto
           + (f", {committed} of them {bagio.SQLITE3_COMMIT_SECONDS} s before it" if committed else ""))
     assert steps >= 0.99 * (committed or published), (steps, published, committed)
     check_contract(out, strict=False)
-    assert cli("analyze", out, "--out", tmp_path / "analysis", "--no-kinematics").returncode == 0
+    assert cli("analyze", out, "--out", tmp_path / "analysis", "--no-kinematics", "--no-plots").returncode == 0
     res = cli("params", out, "-o", tmp_path / "rerun.yaml")
     assert res.returncode == 0 and "sim:" in (tmp_path / "rerun.yaml").read_text(), res.stderr
     res = command("play", out, "--rate", 0, "--topics", messages.CLOCK, messages.JOINT_STATES)

@@ -2,11 +2,9 @@
 rosbags' mcap writer stored no chunk CRC (0, "not computed"), so nothing could tell. BagWriter now
 stores them, open_bag checks every chunk (core/chunk_crc.py) and names the damaged span; `bag info`
 shows it; `bag recover` keeps every intact chunk."""
-import subprocess
-import sys
-
 import numpy as np
 import pytest
+from conftest import run_cli
 from mcap.reader import make_reader
 from rosbags.rosbag2 import StoragePlugin, Writer
 
@@ -17,9 +15,7 @@ from fatigue_dhm_ros.core.chunk_crc import check_mcap
 T = 400   # steps: some 20 chunks of 64 KiB
 
 
-def cli(*argv):
-    return subprocess.run([sys.executable, "-m", "fatigue_dhm_ros.cli", *map(str, argv)], capture_output=True,
-                          text=True, timeout=300)
+cli = run_cli   # the tools through cli.main in this process: no fresh process is the point here
 
 
 def _bag(path, compression="none"):

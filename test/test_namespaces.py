@@ -89,7 +89,8 @@ def test_two_namespaces_in_one_domain(tmp_path, ros_domain_id):
     assert simulate(str(CONFIG), DURATION, str(default)) == steps
     summaries = []
     for bag in (runs["subject1"], default):
-        res = subprocess.run(cli("analyze", bag, "--out", tmp_path / f"an_{bag.name}", "--no-kinematics"),
+        res = subprocess.run(cli("analyze", bag, "--out", tmp_path / f"an_{bag.name}", "--no-kinematics",
+                                 "--no-plots"),
                              capture_output=True, text=True, timeout=DEADLINE)
         assert res.returncode == 0, res.stdout + res.stderr
         summary = json.loads((tmp_path / f"an_{bag.name}" / "summary.json").read_text())

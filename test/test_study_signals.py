@@ -79,6 +79,7 @@ def stop_study(tmp_path, stop) -> tuple[int, str, str]:
     return code, (tmp_path / "out.txt").read_text(), (tmp_path / "err.txt").read_text()
 
 
+@pytest.mark.slow   # a Ray study in a second process
 def test_sigterm_to_the_process_group_stops_the_study_cleanly(tmp_path):
     """What `timeout`, SLURM and systemd send, to the whole group (Ray's own processes too): it
     gave Ray's C++ 'SIGTERM received' dump, exit 134 and no summary.json."""
@@ -87,6 +88,7 @@ def test_sigterm_to_the_process_group_stops_the_study_cleanly(tmp_path):
     assert "stopped by SIGTERM" in err
 
 
+@pytest.mark.slow   # a Ray study in a second process
 def test_sigint_stops_a_study_started_in_the_background_of_a_script(tmp_path):
     """`study ... &` in a non-interactive shell starts with SIGINT ignored: kill -INT did nothing."""
     cmd = " ".join(f"'{a}'" for a in study_command(tmp_path))
@@ -122,6 +124,7 @@ def child_pids(pid: int, name: str) -> list[int]:
     return out
 
 
+@pytest.mark.slow   # a Ray study in a second process
 def test_a_dead_raylet_gives_one_line_with_the_resume_advice(tmp_path):
     """It gave 48 lines of Ray's raylet dump, then waited minutes for Ray's heartbeat timeout."""
     def kill_raylet(pid):

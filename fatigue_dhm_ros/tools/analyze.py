@@ -221,11 +221,11 @@ def plot_trajectory(times, pts, name, path, written):
 
 
 def analyze(bag: str | Path, out: str | Path, window: float | None = None, kinematics: bool = True,
-            mot: bool = False, min_bind_steps: int = 1) -> tuple[dict, list[Path]]:
-    """Load ``bag``, write ``out/summary.json`` and the plots; return (summary, files written)."""
+            mot: bool = False, min_bind_steps: int = 1, plots: bool = True) -> tuple[dict, list[Path]]:
+    """Load ``bag``, write ``out/summary.json`` and (``plots``) the plots; return (summary, files written)."""
     from ..core.rundata import load_run
 
-    return analyze_run(load_run(bag), out, window, kinematics, mot, min_bind_steps)
+    return analyze_run(load_run(bag), out, window, kinematics, mot, min_bind_steps, plots)
 
 
 def analyze_run(run, out: str | Path, window: float | None = None, kinematics: bool = True,
@@ -290,7 +290,7 @@ def run_analyze(args) -> int:
 
     try:
         summary, written = analyze(args.bag, args.out, args.window, not args.no_kinematics, args.mot,
-                                   args.min_bind_steps)
+                                   args.min_bind_steps, not args.no_plots)
     except OSError as exc:
         raise FileAccessError.of(exc) from exc
     print(f"analysed {summary['n_samples']} steps ({summary['t_start']:.3f}–{summary['t_end']:.3f} s) of {args.bag}")
@@ -329,6 +329,8 @@ def register(subparsers) -> None:
                    help="a bound counts as binding from the first run of this many consecutive bound steps")
     p.add_argument("--no-kinematics", action="store_true", help="skip the hand and CoM forward kinematics")
     p.add_argument("--mot", action="store_true", help="also write the joint trajectories as out/run.mot (OpenSim)")
+    p.add_argument("--no-plots", action="store_true",
+                   help="write summary.json (and --mot's file) only, no PNG plots: what a study run keeps, in seconds")
     p.set_defaults(func=run_analyze)
 
 

@@ -40,8 +40,9 @@ def _plt():
     return plt
 
 
-def _save(fig, path: Path, written: list) -> None:
-    fig.tight_layout()
+def _save(fig, path: Path, written: list, rect=None) -> None:
+    """Lay out (``rect``: the part of the figure the axes may fill, as ``tight_layout``'s), write, close."""
+    fig.tight_layout(rect=rect)
     fig.savefig(path, dpi=100)
     _plt().close(fig)
     written.append(path)
@@ -204,8 +205,7 @@ def plot_ranges_all(run, task, path, written):
         ax.set_visible(False)
     fig.suptitle("range per cycle vs cycle number, every coordinate: angle (deg, blue, left axis), "
                  "moment (N·m, orange, right axis)", fontsize=10)
-    fig.tight_layout(rect=(0, 0, 1, 0.97))
-    _save(fig, path, written)
+    _save(fig, path, written, rect=(0, 0, 1, 0.97))   # one layout pass (72 axes), below the suptitle
 
 
 def plot_phase_sd(run, qn, early, late, pct, path, written):
