@@ -4,16 +4,14 @@ different times (two sampled operators × a grid of the stop tolerance: 1 mm sto
 after its first three cycles, 0.5 m none within the 12 s), simulated in this process."""
 import csv
 import json
-import subprocess
-import sys
 
 import numpy as np
 import pytest
+from conftest import run_cli
 
 from fatigue_dhm_ros.core import names
 from fatigue_dhm_ros.core.study import CONFIG_DIR, execute_run, load_signals, load_study
 
-CLI = [sys.executable, "-m", "fatigue_dhm_ros.cli"]
 STUDY = f"""/**:
   ros__parameters:
     study:
@@ -93,16 +91,15 @@ def test_compensations_are_late_minus_early_cycle_means(study_dir):
 
 def test_capable_cli_prints_the_curve_and_the_grid(study_dir):
     study, out, summary, _ = study_dir
-    res = subprocess.run([*CLI, "capable", str(out), "--json", "--resamples", "200"], capture_output=True, text=True,
-                         timeout=300)
+    res = run_cli("capable", out, "--json", "--resamples", 200)    # the tools in this process: no fresh one needed
     assert res.returncode == 0, res.stderr
     rep = json.loads(res.stdout)
     assert rep["curve"] == summary["capable"]["curve"] and rep["bootstrap"]["resamples"] == 200
     g = rep["grid"]["task.stop.tolerance"]
     assert g["values"] == [[0.001, 0.0], [0.5, 1.0]] and g["reaching"] == [0.5]
-    res = subprocess.run([*CLI, "capable", str(out)], capture_output=True, text=True, timeout=300)
+    res = run_cli("capable", out)
     assert res.returncode == 0 and "90 % capable for" in res.stdout and "resamples" in res.stdout
-    res = subprocess.run([*CLI, "capable", str(out / "runs")], capture_output=True, text=True, timeout=300)
+    res = run_cli("capable", out / "runs")
     assert res.returncode == 2 and "not a study directory" in res.stderr
 
 
@@ -113,10 +110,8 @@ def test_quick_look_options_replace_the_file_keys(tmp_path):
                        {"study.population.n": 3, "study.population.seed": 9, "study.duration": 4.0})
     assert len(study.runs) == 3 and all(r.params["sim.duration"] == 4.0 for r in study.runs)
     assert [k for _, k in QUICK_LOOKS] == ["study.population.n", "study.population.seed", "study.duration"]
-    res = subprocess.run([*CLI, "study", str(CONFIG_DIR / "study_presets.yaml"), "--out", str(tmp_path / "o"),
-                          "--n", "3"], capture_output=True, text=True, timeout=300)
+    res = run_cli("study", CONFIG_DIR / "study_presets.yaml", "--out", tmp_path / "o", "--n", 3)
     assert res.returncode == 2 and "study.population.n" in res.stderr and "--n" in res.stderr
-    res = subprocess.run([*CLI, "study", str(CONFIG_DIR / "study_small.yaml"), "--out", str(tmp_path / "o"),
-                          "--max-duration", "0"], capture_output=True, text=True, timeout=300)
+    res = run_cli("study", CONFIG_DIR / "study_small.yaml", "--out", tmp_path / "o", "--max-duration", 0)
     assert res.returncode == 2 and "--max-duration" in res.stderr
     assert not (tmp_path / "o").exists()

@@ -90,17 +90,22 @@ def test_segmentation_from_a_synthetic_bag(tmp_path):
 def test_analyze_a_task_bag(tmp_path):
     """`fatigue-dhm analyze` on a short reaching bag: summary.json `task` and the task plots."""
     import json
-    import subprocess
-    import sys
+    import warnings
     from pathlib import Path
 
+    from conftest import run_cli
+
     cfg = Path(__file__).resolve().parents[1] / "config" / "fuller_reaching.yaml"
-    cli = [sys.executable, "-m", "fatigue_dhm_ros.cli"]
     bag, out = tmp_path / "bag", tmp_path / "out"
     assert simulate(str(cfg), 4.5, str(bag)) == 450      # the command's function, in this process
-    res = subprocess.run([*cli, "analyze", str(bag), "--out", str(out)], capture_output=True, text=True, timeout=600)
+    with warnings.catch_warnings(record=True) as caught:   # the command in this process too: every warning kept
+        warnings.simplefilter("always")
+        res = run_cli("analyze", bag, "--out", out)
     assert res.returncode == 0, res.stderr
     assert "Warning" not in res.stderr, res.stderr   # e.g. matplotlib's legend of an empty panel
+    # what a fresh process would have printed (its default filters hide the deprecation kinds)
+    shown = [w for w in caught if not issubclass(w.category, (DeprecationWarning, PendingDeprecationWarning))]
+    assert not shown, [f"{w.category.__name__}: {w.message}" for w in shown]
     task = json.loads((out / "summary.json").read_text())["task"]
     assert task["task_state_source"] == "/dhm/task_state"
     assert [c["cycle"] for c in task["cycles"]] == [0, 1, 2] and task["n_complete_cycles"] == 2
