@@ -44,6 +44,10 @@
   <test_depend>python3-colcon-common-extensions</test_depend>
   <test_depend>python3-opensim-pip</test_depend>
   <test_depend>python3-ruff-pip</test_depend>
+  <!-- to build native/, the compiled step core the tests compare (docs/reference/compiled-core.md) -->
+  <test_depend>python3-nanobind-pip</test_depend>
+  <test_depend>python3-scikit-build-core-pip</test_depend>
+  <test_depend>cmeel-eigen-pip</test_depend>
 
   <export>
     <build_type>ament_python</build_type>

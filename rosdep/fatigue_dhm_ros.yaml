@@ -22,3 +22,12 @@ python3-ray-pip:
 python3-opensim-pip:
   debian: {pip: {packages: [opensim]}}
   ubuntu: {pip: {packages: [opensim]}}
+python3-nanobind-pip:        # the compiled step core (native/, docs/reference/compiled-core.md)
+  debian: {pip: {packages: [nanobind]}}
+  ubuntu: {pip: {packages: [nanobind]}}
+python3-scikit-build-core-pip:
+  debian: {pip: {packages: [scikit-build-core]}}
+  ubuntu: {pip: {packages: [scikit-build-core]}}
+cmeel-eigen-pip:
+  debian: {pip: {packages: [cmeel-eigen]}}
+  ubuntu: {pip: {packages: [cmeel-eigen]}}

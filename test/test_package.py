@@ -39,6 +39,8 @@ ROSDEP_KEYS = {
     "ray": "python3-ray-pip", "pytest": "python3-pytest", "mujoco": "python3-mujoco-pip",
     "colcon-core": "python3-colcon-common-extensions", "colcon-ros": "python3-colcon-common-extensions",
     "opensim": "python3-opensim-pip", "ruff": "python3-ruff-pip", "zstandard": "python3-zstandard-pip",
+    "nanobind": "python3-nanobind-pip", "scikit-build-core": "python3-scikit-build-core-pip",
+    "cmeel-eigen": "cmeel-eigen-pip",
 }
 
 

@@ -17,6 +17,11 @@ Two contact models (``physics.contact_model``):
     Bilateral 6D foot contacts at the sole frames (``pinocchio.constraintDynamics``) with
     Baumgarte stabilisation; the feet can neither lift nor slip.
 
+Two back ends (``physics.backend``) compute the point model: ``python`` (this module, the
+reference) and ``compiled``, the same equations in C++ (native/, the extension module
+``fatigue_dhm_step_core``; docs/reference/compiled-core.md). When the extension is not
+importable the python back end runs, with a one-line notice in the log.
+
 Joint torques and external wrenches are held over the loop step (zero-order hold: the
 wrench of state k, as published and as given to the controllers, acts during step k).
 ``contact_wrenches()`` averages the substeps of the last step, so over a step the
@@ -28,6 +33,8 @@ docs/reference/control-params.md.
 
 from __future__ import annotations
 
+import importlib
+import logging
 import math
 from dataclasses import dataclass
 from typing import NamedTuple
@@ -39,11 +46,14 @@ import pinocchio as pin
 from ..errors import RunError
 from . import names
 from .contacts import SoleGeometry, frame_id
-from .params import ParamReader, sim_dt
+from .params import ParameterError, ParamReader, sim_dt
 from .perturbation import PerturbationSchedule
 
 PREFIX = "physics"
 _INF = 1.0e30
+COMPILED_MODULE = "fatigue_dhm_step_core"     # built from native/ by scripts/setup-venv
+BACKENDS = ("python", "compiled")
+log = logging.getLogger(__name__)
 
 
 class SimulationDivergedError(RunError, RuntimeError):
@@ -70,6 +80,7 @@ class PhysicsConfig:
     velocity_limit_factor: float = 5.0   # diverged if |q̇_i| > factor × velocity_limit_i
     max_base_velocity: float = 10.0      # m/s or rad/s of the pelvis
     min_pelvis_height_ratio: float = 0.5  # diverged if pelvis z < ratio × initial z
+    backend: str = "python"          # python | compiled (point model: the C++ step of native/)
 
     @classmethod
     def from_params(cls, flat, dt: float | None = None) -> "PhysicsConfig":
@@ -95,9 +106,28 @@ class PhysicsConfig:
                                        minimum=0.0, exclusive_minimum=True),
             min_pelvis_height_ratio=r.number("min_pelvis_height_ratio",
                                              cls.min_pelvis_height_ratio, minimum=0.0, maximum=1.0),
+            backend=r.string("backend", cls.backend, choices=BACKENDS,
+                             description="the code that steps the point-contact physics: python (the "
+                                         "reference) or compiled (the same equations in C++, "
+                                         "docs/reference/compiled-core.md; python with a notice when "
+                                         "the extension is not built)"),
         )
         r.check_no_unknown()
+        if cfg.backend == "compiled" and cfg.contact_model != "point":
+            raise ParameterError("parameter 'physics.backend': compiled steps the point contact model only "
+                                 f"(physics.contact_model is {cfg.contact_model!r}); use backend python")
         return cfg
+
+
+def compiled_core():
+    """The extension module of the compiled step (None, after a one-line notice in the log,
+    when it cannot be imported: not built, or built against another pin)."""
+    try:
+        return importlib.import_module(COMPILED_MODULE)
+    except ImportError as exc:
+        log.warning("physics.backend: compiled, but the extension %s cannot be imported (%s); the python "
+                    "physics runs instead (build it with scripts/setup-venv)", COMPILED_MODULE, exc)
+        return None
 
 
 class _ContactTerms(NamedTuple):
@@ -188,7 +218,25 @@ class Physics:
             self._rcd = [cm.createData() for cm in self._rcm]
             pin.initConstraintDynamics(m, self.data, self._rcm, self._rcd)
             self._prox = pin.ProximalSettings(1e-12, 1e-12, 0.0, 5)
+        self._core = self._compiled_step() if config.backend == "compiled" else None
         self._check("initial state")
+
+    def _compiled_step(self):
+        """The C++ point-contact step of this model and configuration (None: not importable)."""
+        core = compiled_core()
+        if core is None:
+            return None
+        c = self.cfg
+        return core.PointContactStep(
+            self.model.saveToString(), list(self._sole_ids), np.array(self.soles.corner_local),
+            [int(f) for f in self._corner_foot], list(self._ext_ids), [int(i) for i in self._vidx],
+            self.h, c.substeps, c.friction, c.friction_faces, c.contact_erp, c.contact_regularization,
+            c.contact_distance, c.joint_damping)
+
+    @property
+    def backend(self) -> str:
+        """The back end that steps this physics: python or compiled (after a fallback: python)."""
+        return "python" if self._core is None else "compiled"
 
     @classmethod
     def from_params(cls, flat, human, q0=None, v0=None) -> "Physics":
@@ -234,6 +282,9 @@ class Physics:
         # zero-order hold over the step: the wrench of state k (published on
         # /dhm/external_wrench and known to the controllers) acts during step k
         ext = self.schedule.wrenches(self.t)
+        if self._core is not None:
+            self._step_compiled(ext)
+            return
         terms = self._take_prepared(ext)
         for _ in range(self.cfg.substeps):
             tau = self._tau_gen                    # read only by the substeps
@@ -251,6 +302,21 @@ class Physics:
         # keep t an exact multiple of dt despite float accumulation
         self.t = self.step_index * self.cfg.dt
         self._wrenches = self._wrench_acc / self.cfg.substeps
+        self._check()
+
+    def _step_compiled(self, ext) -> None:
+        """:meth:`step` by the C++ core: all substeps in one call, then the same checks."""
+        self._prepared = None
+        q, v, wrenches, corners, (failed, flag, nc) = self._core.step(self.q, self.v, self._tau_gen, ext)
+        self.q, self.v = q, v
+        if failed >= 0:
+            self.t += failed * self.h
+            raise SimulationDivergedError(f"physics: contact problem unsolved at t = {self.t:.4f} s "
+                                          f"(daqp exit flag {flag}, {nc} active corners)")
+        self.step_index += 1
+        self.t = self.step_index * self.cfg.dt
+        self._wrenches = wrenches
+        self._corner_force[:] = corners
         self._check()
 
     def _external_generalized(self, ext) -> np.ndarray:
@@ -306,7 +372,7 @@ class Physics:
         state): the physics node does it while it waits for the torque command, so the
         step itself only applies τ. Point contacts only; :meth:`step` gives the same bits
         with or without it."""
-        if self.cfg.contact_model != "point":
+        if self.cfg.contact_model != "point" or self._core is not None:
             return
         ext = self.schedule.wrenches(self.t)
         self._prepared = (self.q, self.v, ext, self._state_terms(ext))

@@ -1,0 +1,160 @@
+"""The compiled physics back end against the python one, and both against MuJoCo.
+
+All in one process, interleaved in chunks (a shared host's load changes hit every
+contender alike); per contender the median of the chunk means of process CPU time:
+
+1. The in-process loop (core/loop.py) on the reference scenario (config/reference.yaml, as
+   shipped: standing, 15 N push, imposed fatigue): steps/s with ``physics.backend`` python
+   and compiled. The controller, strength and fatigue are python in both.
+2. Inside those loops, the physics step alone (``PhysicsStage.apply``: one ``Physics.step``
+   per 10 ms of standing), both back ends.
+3. MuJoCo on the same URDF (its ``<mujoco>`` compiler element, core/human.py), a free joint
+   at the pelvis, a sphere of 1 mm at each of the 8 sole corners on a floor plane, timestep
+   10 ms (one ``mj_step`` per 10 ms, its default Euler integrator and Newton solver, pyramidal
+   cone of the same friction), the joints held by gravity compensation, a P term and implicit
+   damping (computed outside the timed call): µs per 10 ms. The contact models differ
+   (MuJoCo's soft constraints against the velocity-level contact problem), so this compares
+   the cost of a step of comparable physics, not equal results.
+
+    .venv/bin/python bench/bench_compiled_physics.py [--steps 400] [--chunk 50]
+"""
+import argparse
+import os
+import sys
+import time
+
+sys.path.insert(0, os.path.join(os.path.dirname(__file__), ".."))
+from fatigue_dhm_ros.threads import single_threaded_blas  # noqa: E402
+
+single_threaded_blas()   # as the nodes and the fatigue-dhm tools run (fatigue_dhm_ros/threads.py)
+
+import mujoco  # noqa: E402
+import numpy as np  # noqa: E402
+
+from fatigue_dhm_ros.core import names  # noqa: E402
+from fatigue_dhm_ros.core.contacts import SoleGeometry  # noqa: E402
+from fatigue_dhm_ros.core.loop import Loop  # noqa: E402
+from fatigue_dhm_ros.core.physics import PhysicsConfig  # noqa: E402
+from fatigue_dhm_ros.core.scenario import Scenario  # noqa: E402
+
+ROOT = os.path.join(os.path.dirname(__file__), "..")
+MJ_KP, MJ_DAMPING = 50.0, 5.0    # N·m/rad, N·m·s/rad: MuJoCo's hold of the standing posture
+
+
+def load_text() -> str:
+    """The host load at the start: 1-min load average over the cores."""
+    return f"load average {os.getloadavg()[0]:.2f} on {os.cpu_count()} cores"
+
+
+class LoopContender:
+    """The loop of one back end; times the whole step and, inside it, the physics step."""
+
+    def __init__(self, backend):
+        sc = Scenario.from_file(os.path.join(ROOT, "config/reference.yaml"),
+                                {"physics.backend": backend, "sim.duration": 1e4})
+        self.loop = Loop(sc)
+        assert self.loop.physics.physics.backend == backend, "the compiled core is not built (scripts/setup-venv)"
+        self.physics_time = 0.0
+        stage = self.loop.physics
+        apply = stage.apply
+
+        def timed_apply(tau):
+            t = time.process_time()
+            apply(tau)
+            self.physics_time += time.process_time() - t
+        stage.apply = timed_apply
+
+    def run(self, n):
+        """(CPU s per loop step, CPU s per physics step) over ``n`` steps."""
+        self.physics_time = 0.0
+        t = time.process_time()
+        for _ in range(n):
+            self.loop.step()
+        return (time.process_time() - t) / n, self.physics_time / n
+
+
+class MujocoContender:
+    """mj_step of the same URDF standing on 8 corner spheres: gravity compensation of the
+    joints plus a PD hold (implicit joint damping), the applied forces computed outside the
+    timed call."""
+
+    def __init__(self, human, q0, friction):
+        self.mujoco = mujoco
+        spec = mujoco.MjSpec.from_string(human.urdf)
+        spec.option.timestep = 0.01
+        spec.option.cone = mujoco.mjtCone.mjCONE_PYRAMIDAL
+        spec.worldbody.first_body().add_freejoint()
+        spec.worldbody.add_geom(type=mujoco.mjtGeom.mjGEOM_PLANE, size=[5, 5, 0.1], friction=[friction, 0.005, 1e-4])
+        for cid in SoleGeometry(human.model, q0).corner_ids:   # each corner frame is a URDF link: a body
+            spec.body(human.model.frames[cid].name).add_geom(
+                type=mujoco.mjtGeom.mjGEOM_SPHERE, size=[0.001, 0, 0], friction=[friction, 0.005, 1e-4])
+        for joint in spec.joints:
+            if joint.type == mujoco.mjtJoint.mjJNT_HINGE:
+                joint.damping = MJ_DAMPING
+        self.model = spec.compile()
+        self.data = mujoco.MjData(self.model)
+        # addresses of the 36 coordinates, names.COORDINATES order
+        self.qadr = np.array([self.model.joint(c).qposadr[0] for c in names.COORDINATES])
+        self.vadr = np.array([self.model.joint(c).dofadr[0] for c in names.COORDINATES])
+        self.data.qpos[:3] = q0[:3]
+        self.data.qpos[3:7] = [q0[6], q0[3], q0[4], q0[5]]         # (x, y, z, w) -> (w, x, y, z)
+        self.data.qpos[self.qadr] = q0[human.coord_q_idx]
+        self.target = self.data.qpos[self.qadr].copy()
+        self.z0 = float(q0[2])
+        self.contacts = []
+        mujoco.mj_forward(self.model, self.data)
+
+    def run(self, n):
+        mj, d, spent = self.mujoco, self.data, 0.0
+        for _ in range(n):
+            d.qfrc_applied[self.vadr] = (d.qfrc_bias[self.vadr] - MJ_KP * (d.qpos[self.qadr] - self.target))
+            t = time.process_time()
+            mj.mj_step(self.model, d)
+            spent += time.process_time() - t
+            self.contacts.append(d.ncon)
+        return spent / n, spent / n
+
+    def standing(self) -> str:
+        return (f"pelvis at {self.data.qpos[2] / self.z0:.3f} of its start height, "
+                f"{np.mean(self.contacts):.1f} contacts on average")
+
+
+def interleave(contenders, steps, chunk):
+    """{name: (median chunk mean of CPU s per step, the same of its physics)}, the contenders
+    alternating chunk by chunk."""
+    per = {name: [] for name in contenders}
+    for _ in range(max(1, steps // chunk)):
+        for name, c in contenders.items():
+            per[name].append(c.run(chunk))
+    return {name: tuple(float(x) for x in np.median(np.array(v), axis=0)) for name, v in per.items()}
+
+
+def main(argv=None):
+    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    ap.add_argument("--steps", type=int, default=400, help="steps per contender (default 400)")
+    ap.add_argument("--chunk", type=int, default=50, help="steps per chunk of the interleaving")
+    ap.add_argument("--no-mujoco", action="store_true", help="leave MuJoCo out")
+    args = ap.parse_args(argv)
+    print(f"host: {load_text()} (start)")
+    contenders = {b: LoopContender(b) for b in ("python", "compiled")}
+    if not args.no_mujoco:
+        sc = contenders["python"].loop.scenario
+        contenders["mujoco"] = MujocoContender(sc.human, sc.q0, PhysicsConfig().friction)
+    res = interleave(contenders, args.steps, args.chunk)
+    print(f"reference scenario, {args.steps} steps each, interleaved in chunks of {args.chunk}, CPU time "
+          "(median of the chunk means):")
+    for b in ("python", "compiled"):
+        loop, phys = res[b]
+        print(f"  loop, physics.backend {b:8s}: {1e3 * loop:6.3f} ms/step = {1 / loop:6.0f} steps/s; "
+              f"its physics step {1e6 * phys:6.1f} µs per 10 ms")
+    (lp, pp), (lc, pc) = res["python"], res["compiled"]
+    print(f"  compiled against python: loop {lp / lc:.2f}x steps/s, physics step {pp / pc:.2f}x faster")
+    if "mujoco" in res:
+        pm = res["mujoco"][1]
+        print(f"  MuJoCo mj_step per 10 ms: {1e6 * pm:6.1f} µs ({contenders['mujoco'].standing()})")
+        print(f"  time per 10 ms over MuJoCo's: python {pp / pm:.2f}x, compiled {pc / pm:.2f}x (1.0 = as fast)")
+    print(f"host: {load_text()} (end)")
+
+
+if __name__ == "__main__":
+    main()
