@@ -6,22 +6,26 @@ contender alike); per contender the median of the chunk means of process CPU tim
 1. The in-process loop (core/loop.py) on the reference scenario (config/reference.yaml, as
    shipped: standing, 15 N push, imposed fatigue): steps/s with ``physics.backend`` python
    and compiled. The controller, strength and fatigue are python in both.
-2. Inside those loops, the physics step alone (``PhysicsStage.apply``: one ``Physics.step``
-   per 10 ms of standing), both back ends.
+2. Inside those loops, the physics step (``PhysicsStage.apply``: one ``Physics.step`` per
+   10 ms of standing), both back ends; and the physics alone, replaying the python loop's
+   commands from the standing start in each chunk, as MuJoCo runs (warm caches: no LQP
+   between two steps).
 3. MuJoCo on the same URDF (its ``<mujoco>`` compiler element, core/human.py), a free joint
    at the pelvis, a sphere of 1 mm at each of the 8 sole corners on a floor plane, timestep
-   10 ms (one ``mj_step`` per 10 ms, its default Euler integrator and Newton solver, pyramidal
-   cone of the same friction), the joints held by gravity compensation, a P term and implicit
-   damping (computed outside the timed call): µs per 10 ms. The contact models differ
+   10 ms (one ``mj_step`` per 10 ms, or ``--mujoco-substeps`` of them; its default Euler
+   integrator and Newton solver, pyramidal cone of the same friction), under the torques the
+   python loop commanded at the same step plus a PD hold against the drift (implicit
+   damping; computed outside the timed call): µs per 10 ms. The contact models differ
    (MuJoCo's soft constraints against the velocity-level contact problem), so this compares
    the cost of a step of comparable physics, not equal results.
 
-    .venv/bin/python bench/bench_compiled_physics.py [--steps 400] [--chunk 50]
+    .venv/bin/python bench/bench_compiled_physics.py [--steps 400] [--chunk 50] [--mujoco-substeps 1]
 """
 import argparse
 import os
 import sys
 import time
+from dataclasses import replace
 
 sys.path.insert(0, os.path.join(os.path.dirname(__file__), ".."))
 from fatigue_dhm_ros.threads import single_threaded_blas  # noqa: E402
@@ -30,15 +34,16 @@ single_threaded_blas()   # as the nodes and the fatigue-dhm tools run (fatigue_d
 
 import mujoco  # noqa: E402
 import numpy as np  # noqa: E402
+import pinocchio as pin  # noqa: E402
 
 from fatigue_dhm_ros.core import names  # noqa: E402
 from fatigue_dhm_ros.core.contacts import SoleGeometry  # noqa: E402
 from fatigue_dhm_ros.core.loop import Loop  # noqa: E402
-from fatigue_dhm_ros.core.physics import PhysicsConfig  # noqa: E402
+from fatigue_dhm_ros.core.physics import Physics, PhysicsConfig  # noqa: E402
 from fatigue_dhm_ros.core.scenario import Scenario  # noqa: E402
 
 ROOT = os.path.join(os.path.dirname(__file__), "..")
-MJ_KP, MJ_DAMPING = 50.0, 5.0    # N·m/rad, N·m·s/rad: MuJoCo's hold of the standing posture
+MJ_OMEGA = 10.0    # rad/s: the bandwidth of MuJoCo's PD hold against the drift
 
 
 def load_text() -> str:
@@ -55,6 +60,7 @@ class LoopContender:
         self.loop = Loop(sc)
         assert self.loop.physics.physics.backend == backend, "the compiled core is not built (scripts/setup-venv)"
         self.physics_time = 0.0
+        self.torques = []           # the commands, for MuJoCo to replay
         stage = self.loop.physics
         apply = stage.apply
 
@@ -62,6 +68,7 @@ class LoopContender:
             t = time.process_time()
             apply(tau)
             self.physics_time += time.process_time() - t
+            self.torques.append(tau)
         stage.apply = timed_apply
 
     def run(self, n):
@@ -73,49 +80,80 @@ class LoopContender:
         return (time.process_time() - t) / n, self.physics_time / n
 
 
-class MujocoContender:
-    """mj_step of the same URDF standing on 8 corner spheres: gravity compensation of the
-    joints plus a PD hold (implicit joint damping), the applied forces computed outside the
-    timed call."""
+class PhysicsReplay:
+    """One back end's Physics alone, as MuJoCo runs: each chunk from the standing start
+    under the python loop's first ``n`` commands (for python: the very states of the loop)."""
 
-    def __init__(self, human, q0, friction):
+    def __init__(self, backend, scenario, torques):
+        self.scenario, self.backend, self.torques = scenario, backend, torques
+        self.config = replace(scenario.config.physics, backend=backend)
+
+    def run(self, n):
+        sc = self.scenario
+        physics = Physics(sc.human, self.config, sc.config.perturbation_schedule(), sc.q0, sc.v0)
+        assert physics.backend == self.backend
+        spent = 0.0
+        for tau in self.torques[:n]:
+            t = time.process_time()
+            physics.step(tau)
+            spent += time.process_time() - t
+        return spent / n, spent / n
+
+
+class MujocoContender:
+    """mj_step of the same URDF standing on 8 corner spheres under the joint torques the
+    python loop commanded at the same step (same URDF, same masses: they hold it up), plus a
+    PD hold against the drift (implicit joint damping); the applied forces are computed
+    outside the timed call."""
+
+    def __init__(self, human, q0, friction, torques, substeps=1):
         self.mujoco = mujoco
         spec = mujoco.MjSpec.from_string(human.urdf)
-        spec.option.timestep = 0.01
+        spec.option.timestep = 0.01 / substeps
+        self.substeps = substeps
         spec.option.cone = mujoco.mjtCone.mjCONE_PYRAMIDAL
         spec.worldbody.first_body().add_freejoint()
         spec.worldbody.add_geom(type=mujoco.mjtGeom.mjGEOM_PLANE, size=[5, 5, 0.1], friction=[friction, 0.005, 1e-4])
         for cid in SoleGeometry(human.model, q0).corner_ids:   # each corner frame is a URDF link: a body
             spec.body(human.model.frames[cid].name).add_geom(
                 type=mujoco.mjtGeom.mjGEOM_SPHERE, size=[0.001, 0, 0], friction=[friction, 0.005, 1e-4])
-        for joint in spec.joints:
-            if joint.type == mujoco.mjtJoint.mjJNT_HINGE:
-                joint.damping = MJ_DAMPING
+        # PD at 10 rad/s on each joint's own inertia (diagonal of M at q0, the same URDF's)
+        inertia = np.diag(pin.crba(human.model, human.model.createData(), q0))[human.coord_v_idx]
+        self.kp = MJ_OMEGA ** 2 * inertia
+        for c, d in zip(names.COORDINATES, 2.0 * MJ_OMEGA * inertia):
+            spec.joint(c).damping = [d, 0.0, 0.0]            # implicit in MuJoCo's Euler step
+        self.torques = torques
         self.model = spec.compile()
         self.data = mujoco.MjData(self.model)
         # addresses of the 36 coordinates, names.COORDINATES order
         self.qadr = np.array([self.model.joint(c).qposadr[0] for c in names.COORDINATES])
         self.vadr = np.array([self.model.joint(c).dofadr[0] for c in names.COORDINATES])
-        self.data.qpos[:3] = q0[:3]
-        self.data.qpos[3:7] = [q0[6], q0[3], q0[4], q0[5]]         # (x, y, z, w) -> (w, x, y, z)
-        self.data.qpos[self.qadr] = q0[human.coord_q_idx]
-        self.target = self.data.qpos[self.qadr].copy()
+        self.qpos0 = np.zeros(self.model.nq)
+        self.qpos0[:3] = q0[:3]
+        self.qpos0[3:7] = [q0[6], q0[3], q0[4], q0[5]]         # (x, y, z, w) -> (w, x, y, z)
+        self.qpos0[self.qadr] = q0[human.coord_q_idx]
+        self.target = self.qpos0[self.qadr].copy()
         self.z0 = float(q0[2])
         self.contacts = []
-        mujoco.mj_forward(self.model, self.data)
 
     def run(self, n):
+        """Each chunk from the standing start again, under the python loop's first ``n``
+        commands (the loop runs its chunk first), so MuJoCo never drifts far."""
         mj, d, spent = self.mujoco, self.data, 0.0
-        for _ in range(n):
-            d.qfrc_applied[self.vadr] = (d.qfrc_bias[self.vadr] - MJ_KP * (d.qpos[self.qadr] - self.target))
+        mj.mj_resetData(self.model, d)
+        d.qpos[:] = self.qpos0
+        mj.mj_forward(self.model, d)
+        for tau in self.torques[:n]:
+            d.qfrc_applied[self.vadr] = tau - self.kp * (d.qpos[self.qadr] - self.target)
             t = time.process_time()
-            mj.mj_step(self.model, d)
+            for _ in range(self.substeps):
+                mj.mj_step(self.model, d)
             spent += time.process_time() - t
             self.contacts.append(d.ncon)
         return spent / n, spent / n
 
     def standing(self) -> str:
-        return (f"pelvis at {self.data.qpos[2] / self.z0:.3f} of its start height, "
+        return (f"pelvis at {self.data.qpos[2] / self.z0:.3f} of its start height at the end of a chunk, "
                 f"{np.mean(self.contacts):.1f} contacts on average")
 
 
@@ -134,12 +172,17 @@ def main(argv=None):
     ap.add_argument("--steps", type=int, default=400, help="steps per contender (default 400)")
     ap.add_argument("--chunk", type=int, default=50, help="steps per chunk of the interleaving")
     ap.add_argument("--no-mujoco", action="store_true", help="leave MuJoCo out")
+    ap.add_argument("--mujoco-substeps", type=int, default=1,
+                    help="MuJoCo steps per 10 ms (timestep 10 ms / this; default 1)")
     args = ap.parse_args(argv)
     print(f"host: {load_text()} (start)")
     contenders = {b: LoopContender(b) for b in ("python", "compiled")}
+    sc, torques = contenders["python"].loop.scenario, contenders["python"].torques
+    for b in ("python", "compiled"):
+        contenders[f"{b} alone"] = PhysicsReplay(b, sc, torques)
     if not args.no_mujoco:
-        sc = contenders["python"].loop.scenario
-        contenders["mujoco"] = MujocoContender(sc.human, sc.q0, PhysicsConfig().friction)
+        contenders["mujoco"] = MujocoContender(sc.human, sc.q0, PhysicsConfig().friction, torques,
+                                               args.mujoco_substeps)
     res = interleave(contenders, args.steps, args.chunk)
     print(f"reference scenario, {args.steps} steps each, interleaved in chunks of {args.chunk}, CPU time "
           "(median of the chunk means):")
@@ -149,10 +192,15 @@ def main(argv=None):
               f"its physics step {1e6 * phys:6.1f} µs per 10 ms")
     (lp, pp), (lc, pc) = res["python"], res["compiled"]
     print(f"  compiled against python: loop {lp / lc:.2f}x steps/s, physics step {pp / pc:.2f}x faster")
+    pa, ca = res["python alone"][1], res["compiled alone"][1]
+    print(f"  the physics alone (the loop's commands replayed, warm caches): python {1e6 * pa:6.1f} µs, "
+          f"compiled {1e6 * ca:6.1f} µs per 10 ms: {pa / ca:.2f}x")
     if "mujoco" in res:
         pm = res["mujoco"][1]
-        print(f"  MuJoCo mj_step per 10 ms: {1e6 * pm:6.1f} µs ({contenders['mujoco'].standing()})")
-        print(f"  time per 10 ms over MuJoCo's: python {pp / pm:.2f}x, compiled {pc / pm:.2f}x (1.0 = as fast)")
+        print(f"  MuJoCo, {args.mujoco_substeps} mj_step per 10 ms: {1e6 * pm:6.1f} µs "
+              f"({contenders['mujoco'].standing()})")
+        print(f"  time per 10 ms over MuJoCo's, physics alone: python {pa / pm:.2f}x, compiled {ca / pm:.2f}x "
+              "(1.0 = as fast)")
     print(f"host: {load_text()} (end)")
 
 
