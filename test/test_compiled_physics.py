@@ -126,6 +126,8 @@ def test_missing_extension_falls_back_with_one_notice(monkeypatch, caplog):
 
 
 def test_compiled_backend_needs_the_point_model():
+    with pytest.raises(ValueError, match="point contact model only"):
+        _physics("compiled", contact_model="rigid6d")
     with pytest.raises(ParameterError, match="physics.backend"):
         PhysicsConfig.from_params({"physics.backend": "compiled", "physics.contact_model": "rigid6d"}, dt=0.01)
     with pytest.raises(ParameterError, match="physics.backend"):

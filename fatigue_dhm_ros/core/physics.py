@@ -125,8 +125,9 @@ def compiled_core():
     try:
         return importlib.import_module(COMPILED_MODULE)
     except ImportError as exc:
+        reason = " ".join(str(exc).split())          # one line whatever the loader said
         log.warning("physics.backend: compiled, but the extension %s cannot be imported (%s); the python "
-                    "physics runs instead (build it with scripts/setup-venv)", COMPILED_MODULE, exc)
+                    "physics runs instead (build it with scripts/setup-venv)", COMPILED_MODULE, reason)
         return None
 
 
@@ -223,6 +224,9 @@ class Physics:
 
     def _compiled_step(self):
         """The C++ point-contact step of this model and configuration (None: not importable)."""
+        if self.cfg.contact_model != "point":
+            raise ValueError(f"physics backend compiled steps the point contact model only, not "
+                             f"{self.cfg.contact_model!r}")
         core = compiled_core()
         if core is None:
             return None
