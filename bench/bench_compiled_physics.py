@@ -12,14 +12,14 @@ contender alike); per contender the median of the chunk means of process CPU tim
    between two steps).
 3. MuJoCo on the same URDF (its ``<mujoco>`` compiler element, core/human.py), a free joint
    at the pelvis, a sphere of 1 mm at each of the 8 sole corners on a floor plane, timestep
-   10 ms (one ``mj_step`` per 10 ms, or ``--mujoco-substeps`` of them; its default Euler
+   10 ms and 2 ms (one or five ``mj_step`` per 10 ms, ``--mujoco-substeps``; its default Euler
    integrator and Newton solver, pyramidal cone of the same friction), under the torques the
    python loop commanded at the same step plus a PD hold against the drift (implicit
    damping; computed outside the timed call): µs per 10 ms. The contact models differ
    (MuJoCo's soft constraints against the velocity-level contact problem), so this compares
    the cost of a step of comparable physics, not equal results.
 
-    .venv/bin/python bench/bench_compiled_physics.py [--steps 400] [--chunk 50] [--mujoco-substeps 1]
+    .venv/bin/python bench/bench_compiled_physics.py [--steps 400] [--chunk 50] [--mujoco-substeps 1 5]
 """
 import argparse
 import os
@@ -172,8 +172,8 @@ def main(argv=None):
     ap.add_argument("--steps", type=int, default=400, help="steps per contender (default 400)")
     ap.add_argument("--chunk", type=int, default=50, help="steps per chunk of the interleaving")
     ap.add_argument("--no-mujoco", action="store_true", help="leave MuJoCo out")
-    ap.add_argument("--mujoco-substeps", type=int, default=1,
-                    help="MuJoCo steps per 10 ms (timestep 10 ms / this; default 1)")
+    ap.add_argument("--mujoco-substeps", type=int, nargs="+", default=[1, 5],
+                    help="MuJoCo steps per 10 ms, one contender each (timestep 10 ms / this; default 1 5)")
     args = ap.parse_args(argv)
     print(f"host: {load_text()} (start)")
     contenders = {b: LoopContender(b) for b in ("python", "compiled")}
@@ -181,8 +181,8 @@ def main(argv=None):
     for b in ("python", "compiled"):
         contenders[f"{b} alone"] = PhysicsReplay(b, sc, torques)
     if not args.no_mujoco:
-        contenders["mujoco"] = MujocoContender(sc.human, sc.q0, PhysicsConfig().friction, torques,
-                                               args.mujoco_substeps)
+        for n in args.mujoco_substeps:
+            contenders[f"mujoco {n}"] = MujocoContender(sc.human, sc.q0, PhysicsConfig().friction, torques, n)
     res = interleave(contenders, args.steps, args.chunk)
     print(f"reference scenario, {args.steps} steps each, interleaved in chunks of {args.chunk}, CPU time "
           "(median of the chunk means):")
@@ -195,11 +195,11 @@ def main(argv=None):
     pa, ca = res["python alone"][1], res["compiled alone"][1]
     print(f"  the physics alone (the loop's commands replayed, warm caches): python {1e6 * pa:6.1f} µs, "
           f"compiled {1e6 * ca:6.1f} µs per 10 ms: {pa / ca:.2f}x")
-    if "mujoco" in res:
-        pm = res["mujoco"][1]
-        print(f"  MuJoCo, {args.mujoco_substeps} mj_step per 10 ms: {1e6 * pm:6.1f} µs "
-              f"({contenders['mujoco'].standing()})")
-        print(f"  time per 10 ms over MuJoCo's, physics alone: python {pa / pm:.2f}x, compiled {ca / pm:.2f}x "
+    for n in [] if args.no_mujoco else args.mujoco_substeps:
+        pm = res[f"mujoco {n}"][1]
+        print(f"  MuJoCo, {n} mj_step of {10 / n:g} ms per 10 ms: {1e6 * pm:6.1f} µs "
+              f"({contenders[f'mujoco {n}'].standing()})")
+        print(f"    time per 10 ms over MuJoCo's, physics alone: python {pa / pm:.2f}x, compiled {ca / pm:.2f}x "
               "(1.0 = as fast)")
     print(f"host: {load_text()} (end)")
 
