@@ -13,6 +13,7 @@
 // as the text archive of pinocchio.Model.saveToString(): no Python object of the wheel's
 // bindings is touched.
 
+#include <algorithm>
 #include <cmath>
 #include <cstdint>
 #include <map>
@@ -86,7 +87,15 @@ class PointContactStep {
     if (sole_ids_.size() != kFeet || corner_local_.cols() != 3 || Index(corner_foot_.size()) != nc8)
       throw std::invalid_argument("PointContactStep: 2 soles, corner offsets (n, 3) and a foot per corner");
     if (substeps < 1 || faces < 3 || h <= 0.0) throw std::invalid_argument("PointContactStep: bad configuration");
-    for (int id : sole_ids_) check_frame(id);
+    for (int id : sole_ids_) {
+      check_frame(id);
+      // the velocity entries a sole's Jacobian can have non-zero: the joints that support it
+      for (pinocchio::JointIndex j : model_.supports[model_.frames[id].parentJoint])
+        if (j > 0)   // joint 0 is the universe (no velocity entry, whatever its type says)
+          for (int k = 0; k < model_.joints[j].nv(); ++k) support_cols_.push_back(model_.joints[j].idx_v() + k);
+    }
+    std::sort(support_cols_.begin(), support_cols_.end());
+    support_cols_.erase(std::unique(support_cols_.begin(), support_cols_.end()), support_cols_.end());
     for (int id : external_ids_) check_frame(id);
     for (int i : coordinate_v_)
       if (i < 0 || i >= model_.nv) throw std::invalid_argument("PointContactStep: coordinate index out of range");
@@ -192,12 +201,18 @@ class PointContactStep {
       C_(rows[2], col0 + 3) = ry;
       C_(rows[2], col0 + 4) = -rx;
     }
-    Jc_.noalias() = C_ * jfoot_;                          // (3nc × nv)
-    MJ_.noalias() = minv_ * Jc_.transpose();              // (nv × 3nc)
-    G_.noalias() = Jc_ * MJ_;
+    // Jc = C Jfoot (3nc × nv) is zero outside the columns of the legs' joints (support_cols_):
+    // the products below skip those columns, the same sums without their zero terms.
+    jfoot_s_ = jfoot_(Eigen::all, support_cols_);
+    Jc_.noalias() = C_ * jfoot_s_;                        // (3nc × ns), the support columns of Jc
+    minv_s_ = minv_(Eigen::all, support_cols_);
+    MJ_.noalias() = minv_s_ * Jc_.transpose();            // M⁻¹Jcᵀ (nv × 3nc)
+    MJ_s_ = MJ_(support_cols_, Eigen::all);
+    G_.noalias() = Jc_ * MJ_s_;
     const double eps = cfg_.regularization * (G_.trace() / double(3 * nc) + 1e-12);
     G_.diagonal().array() += eps;
-    g_.noalias() = Jc_ * v_free_;
+    v_free_s_ = v_free_(support_cols_);
+    g_.noalias() = Jc_ * v_free_s_;
     for (Index a = 0; a < nc; ++a) {
       const double phi = corner_pos_(active_[a], 2);
       g_[a] += (phi > 0.0 ? phi : cfg_.erp * phi) / h;
@@ -313,6 +328,9 @@ class PointContactStep {
   // state and work buffers of one substep
   VectorXd q_, v_, tau_, rhs_, v_free_, ext_gen_, g_, lam_, dual_, impulse_, dq_, q_next_;
   MatrixXd minv_, jfoot_, jtmp_, C_, Jc_, MJ_, G_, corner_pos_, corner_off_, corner_force_, wrench_sub_;
+  std::vector<Index> support_cols_;             // velocity entries of the joints under the soles
+  MatrixXd jfoot_s_, minv_s_, MJ_s_;            // their columns (rows) of Jfoot, M⁻¹, M⁻¹Jcᵀ
+  VectorXd v_free_s_;
   RowMatrixXd Gr_;
   std::vector<int> sense_, active_;
   Eigen::Matrix3d sole_rot_[kFeet];
