@@ -205,3 +205,23 @@ def test_a_study_grid_of_target_heights_is_read_as_heights(tmp_path):
     key = lv["keys"]["task.distal.hand_r.scaled_offset"]
     assert lv["in_grid"] and key["values"] == [[0.0, 1.0], [0.1, 0.0]] and key["reaching"] == [0.0]
     assert "scale" in key["unit"]
+
+
+def test_the_verdict_names_the_unit_whose_exertion_set_the_stops():
+    """The study verdict names the muscle-group unit the exertion stops name (parsed from the stop
+    reason task_plan writes), not the coordinate with the least capacity, when runs stopped that way."""
+    from fatigue_dhm_ros.core.control.task_plan import StopCriterion
+    from fatigue_dhm_ros.tools.report_verdict import stop_unit, study_verdict
+
+    rule = StopCriterion(criterion="exertion")
+    units = ("upper_trapezius_r", "deltoid_ant_mid_r")
+    reasons = [rule.exertion_reason(100, (8.2, 8.5, 1), units), rule.exertion_reason(90, (8.0, 8.1, 1), units),
+               rule.exertion_reason(80, (8.1, 8.3, 0), units), "target_miss: hand_r off by 0.05 m"]
+    parsed = [stop_unit(r) for r in reasons]
+    assert parsed == ["deltoid_ant_mid_r", "deltoid_ant_mid_r", "upper_trapezius_r", None]
+    cap = capable_summary(_grid_stops()[1], n_resamples=50)
+    text = " ".join(study_verdict(cap, [], [("arm_flex_r", "positive")], [u for u in parsed if u]))
+    assert "muscle-group unit deltoid_ant_mid_r: its exertion set the stop in 2 of 3 stopped runs" in text
+    assert "arm_flex_r" not in text
+    fallback = " ".join(study_verdict(cap, [], [("arm_flex_r", "positive")]))
+    assert "The limiting unit is arm_flex_r positive" in fallback

@@ -619,11 +619,12 @@ def report_study_dir(study: Path, tmp: Path, at: float | None = None) -> str:
     rep = capable_report(study, at)
     limiting = [u for u in (_limiting_of(r["run"]) for r in runs) if u is not None]
     end_levels = [int(r["assessment"]["windows"]["max"][-1]["rula"]["action_level"]) for r in runs]
+    stop_units = [u for u in (rv.stop_unit((r["result"].get("stop") or {}).get("reason")) for r in runs) if u]
     first = sorted(rep["stops"], key=lambda x: (x["time_s"], not x["stopped"]))[0]["run"]
     worst = next((r for r in runs if r["result"]["id"] == first), runs[0])
     w = worst["run"]
     head_sections = [
-        _verdict_block(rv.study_verdict(rep, end_levels, limiting),
+        _verdict_block(rv.study_verdict(rep, end_levels, limiting, stop_units),
                        rv.study_changes(rep, rep.get("grid"), rep.get("levers")), _study_caveats(runs, limiting)),
         _capable_section(rep, doc, tmp),
         _stick_section(human_from_params(w.params), w.times, w.q, w.base, w.task_state, tmp,

@@ -163,16 +163,29 @@ def _threshold(th: Mapping[str, Any], longest: float) -> str:
     return f"{minutes(th['time_s'])} (95 % CI {lo} to {hi})"
 
 
+def stop_unit(reason: str | None) -> str | None:
+    """The muscle-group unit an exertion stop names (``… (limiting unit U)``, core/control/task_plan.py)."""
+    if not reason or "limiting unit" not in reason:
+        return None
+    return reason.split("limiting unit", 1)[1].strip(" )") or None
+
+
 def study_verdict(capable: Mapping[str, Any], end_levels: Sequence[int],
-                  limiting: Sequence[tuple[str, str]]) -> list[str]:
+                  limiting: Sequence[tuple[str, str]], stop_units: Sequence[str] = ()) -> list[str]:
     """``capable``: core/analysis/capable.py's summary; ``end_levels``: each run's RULA action level in
-    its last window; ``limiting``: each run's limiting unit."""
+    its last window; ``limiting``: each run's (coordinate, direction) with the least capacity left;
+    ``stop_units``: the muscle-group unit each exertion-stopped run's stop names (it sets the stop,
+    so it is the limiting unit when there is one)."""
     longest = capable["longest_run_s"]
     th = capable["thresholds"]
     out = [f"90 % of this population can keep this task up for {_threshold(th['90'], longest)}; "
            f"75 % for {_threshold(th['75'], longest)} ({capable['operators']} runs, {capable['stopped']} stopped, "
            f"{capable['censored']} reached the end of their run)."]
-    if limiting:
+    if stop_units:
+        unit, k = Counter(stop_units).most_common(1)[0]
+        out.append(f"The limiting unit is the muscle-group unit {unit}: its exertion set the stop in {k} of "
+                   f"{len(stop_units)} stopped runs (Borg CR-10 proxy, fatigue.unit_map).")
+    elif limiting:
         (c, d), k = Counter(limiting).most_common(1)[0]
         out.append(f"The limiting unit is {c} {d} ({_unit_text(c, d)}): the lowest capacity left at the end in "
                    f"{k} of {len(limiting)} runs.")
