@@ -58,6 +58,8 @@
         model: static_effort   # posture reference drifts down the fatigue-weighted static effort,
         tasks: [hand_r, elbow_r, com]   # keeping the fingertip, the elbow height and the CoM (the
                                # trunk may move); `model: none` is the paper's bound-only behaviour
+        capacity_angle: true   # the strength curves' slope enters the effort's gradient (without it the
+                               # girdle drifts down and the arm up, against Fuller et al. 2009)
     task:
       phases: [distal, proximal]
       cycles: 0                # until the stop criterion or sim.duration

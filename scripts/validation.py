@@ -30,6 +30,7 @@ import pinocchio as pin
 from fatigue_dhm_ros import messages
 from fatigue_dhm_ros.core import names
 from fatigue_dhm_ros.core.analysis import human_from_params, pinocchio_configuration
+from fatigue_dhm_ros.core.anthropometry import ANSUR_II_PRESETS
 from fatigue_dhm_ros.core.bag import open_bag, params_from_metadata
 from fatigue_dhm_ros.core.fatigue import DEFAULT_GROUPS
 from fatigue_dhm_ros.core.params import dump_params, load_params
@@ -44,6 +45,9 @@ FIGURES = ROOT / "docs" / "figures"
 NONE = {"controller.adaptation.model": "none"}
 TRAPEZIUS = DEFAULT_GROUPS["trapezius"]  # (F, R, r) of the girdle elevators' assumed row
 GIRDLE_FACTORS = (0.8, 1.2)  # issue #20: sensitivity of the signs to the girdle row ±20 %
+PRESETS = tuple(ANSUR_II_PRESETS)  # issue #20: sensitivity across the six operator presets
+HELD_CAPACITY = {"controller.adaptation.capacity_angle": False}
+COM_FREE = {"controller.adaptation.tasks": ["hand_r", "elbow_r"]}
 RUNS = {
     "fuller_none": ("config/fuller_reaching.yaml", NONE),
     "fuller_adaptive": ("config/fuller_reaching.yaml", {}),
@@ -52,8 +56,17 @@ RUNS = {
     **{f"fuller_adaptive_girdle_x{k}": ("config/fuller_reaching.yaml", {
         "fatigue.groups.trapezius.F": k * TRAPEZIUS[0], "fatigue.groups.trapezius.R": k * TRAPEZIUS[1]})
        for k in GIRDLE_FACTORS},
+    **{f"fuller_adaptive_{p}": ("config/fuller_reaching.yaml", {"human.preset": p}) for p in PRESETS},
+    "fuller_adaptive_held_capacity": ("config/fuller_reaching.yaml", HELD_CAPACITY),
+    "fuller_adaptive_com_free": ("config/fuller_reaching.yaml", COM_FREE),
 }
-"""name -> (configuration, overrides): the bound-only baseline and the adapted run of each scenario."""
+"""name -> (configuration, overrides): the bound-only baseline and the adapted run of each
+scenario, the girdle row and the presets (sensitivity), and the adapted Fuller run without
+each of its two choices (the strength curves' slope, the CoM held)."""
+ABLATIONS = {"fuller_adaptive_held_capacity": "`capacity_angle: false` (Γ_max held at the state's value)",
+             "fuller_adaptive_com_free": "`tasks: [hand_r, elbow_r]` (the CoM target follows the drift)"}
+BODY_KEYS = ("human.stature", "human.mass", "human.sex")
+"""Dropped from a configuration when a run's overrides name ``human.preset`` (they exclude each other)."""
 FULLER_MAIN = ("fuller_none", "fuller_adaptive")
 FULLER_TORQUES = ("sc_elevation_r", "sc_protraction_r", "arm_flex_r", "arm_add_r", "arm_rot_r", "elbow_flex_r",
                   "lumbar_extension", "lumbar_bending")
@@ -81,7 +94,10 @@ def simulate(name: str, runs: Path) -> str:
         shutil.rmtree(bag)
     with tempfile.TemporaryDirectory() as tmp:
         cfg = Path(tmp) / f"{name}.yaml"
-        cfg.write_text(dump_params({**load_params(ROOT / config), **over}))
+        flat = {**load_params(ROOT / config), **over}
+        if "human.preset" in over:
+            flat = {k: v for k, v in flat.items() if k not in BODY_KEYS}
+        cfg.write_text(dump_params(flat))
         t0 = time.monotonic()
         res = subprocess.run([sys.executable, "-m", "fatigue_dhm_ros.cli", "simulate", str(cfg), "--bag", str(bag),
                               "--quiet"], capture_output=True, text=True)

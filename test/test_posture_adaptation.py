@@ -17,6 +17,7 @@ from fatigue_dhm_ros.core.stages import StepController
 
 ROOT = Path(__file__).resolve().parents[1]
 ADAPTIVE = ROOT / "config" / "reference_adaptive.yaml"
+FULLER = ROOT / "config" / "fuller_reaching.yaml"
 ROT = names.COORDINATES.index("arm_rot_r")
 
 
@@ -127,3 +128,63 @@ def test_unknown_null_space_task_is_named():
     cfg = ControllerConfig.from_params({**scenario.params, "controller.adaptation.tasks": ["elbow_r"]})
     with pytest.raises(ParameterError, match=r"controller.adaptation.tasks.*elbow_r"):
         PostureAdaptation(loop.controller.controller, cfg.adaptation, scenario.dt)
+
+
+def test_effort_gradient_matches_a_finite_difference_of_torques_and_strength_curves():
+    """2 Jᵀ(c ρ) of ``linearise`` is the gradient of Φ_f = Σ c_i (τ_i / Γ_max,i)² over the
+    null-space basis: checked against central differences of Φ_f along each basis vector,
+    τ from Pinocchio's computeStaticTorque and Γ_max from the strength model at the moved
+    configurations (c held, as the fatigue state is). Holding Γ_max at the state's value
+    (the model's first form) misses the strength curves' slope and fails the same check."""
+    scenario = Scenario.from_file(FULLER)
+    loop = Loop(scenario)
+    for _ in range(120):
+        data = loop.step()
+    step = loop.controller
+    adaptation, ctrl, strength = step.adaptation, step.controller, step.strength
+    st = ctrl.state
+    q36, qd36 = data.q, data.qd
+    gamma = strength.max_torque(q36, qd36)
+    fatigued = gamma * np.linspace(0.5, 0.9, 36)[:, None]       # every unit partly fatigued
+    external = [(b, w) for b, w in zip(loop.external_bodies, data.external_wrench)]
+    slope = strength.angle_slope(q36, qd36)
+    rho, c, J, SZ, Z = adaptation.linearise(st, external, fatigued, gamma, slope)
+    side = (rho < 0).astype(int)
+    rows = np.arange(36)
+    fext = adaptation._external_forces(st, external)
+    q = st.q.copy()
+
+    def effort(v):
+        qv = pin.integrate(ctrl.model, q, v)
+        tau = pin.computeStaticTorque(ctrl.model, ctrl.model.createData(), qv, fext)[ctrl.v_idx]
+        g = strength.max_torque(q36 + v[ctrl.v_idx], qd36)[rows, side]
+        return float(np.sum(c * (tau / g) ** 2))
+
+    h = 1e-5
+    fd = np.array([(effort(h * Z[:, k]) - effort(-h * Z[:, k])) / (2 * h) for k in range(Z.shape[1])])
+    gradient = 2 * J.T @ (c * rho)
+    np.testing.assert_allclose(gradient, fd, rtol=1e-4, atol=1e-6 * np.abs(fd).max())
+    held = adaptation.linearise(st, external, fatigued, gamma, None)
+    wrong = 2 * held[2].T @ (c * held[0])
+    assert np.abs(wrong - fd).max() > 0.05 * np.abs(fd).max()
+
+
+def test_angle_slope_is_the_strength_curves_own_derivative():
+    """StrengthModel.angle_slope against a one-coordinate difference of max_torque (the
+    all-angles-at-once difference it uses is valid because each analytic row depends on its
+    own angle only)."""
+    scenario = Scenario.from_file(FULLER)
+    strength = StepController(scenario, []).strength
+    q = np.zeros(36)
+    q[names.COORDINATES.index("arm_flex_r")] = 0.66
+    q[names.COORDINATES.index("arm_add_r")] = -0.99
+    q[names.COORDINATES.index("elbow_flex_r")] = 1.8
+    qd = np.zeros(36)
+    slope = strength.angle_slope(q, qd)
+    for coord in ("arm_flex_r", "arm_add_r", "elbow_flex_r", "lumbar_extension"):
+        i = names.COORDINATES.index(coord)
+        e = np.zeros(36)
+        e[i] = 1e-4
+        one = (strength.max_torque(q + e, qd)[i] - strength.max_torque(q - e, qd)[i]) / 2e-4
+        np.testing.assert_allclose(slope[i], one, rtol=1e-5, atol=1e-6)
+    assert np.abs(slope[names.COORDINATES.index("arm_flex_r")]).max() > 1.0    # N·m/rad: a real slope

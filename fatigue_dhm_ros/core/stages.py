@@ -173,7 +173,8 @@ class StepController:
             return
         q36, qd36, external = self._previous
         reference = self.adaptation.advance(step, self.controller.state, external, bounds,
-                                            lambda: self.strength.max_torque(q36, qd36))
+                                            lambda: self.strength.max_torque(q36, qd36),
+                                            lambda: self.strength.angle_slope(q36, qd36))
         self.controller.posture_task.reference[:] = reference
 
     def nominal(self, problem: LQPProblem) -> ControlOutput:

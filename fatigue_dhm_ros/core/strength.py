@@ -337,6 +337,21 @@ class StrengthModel:
         AV = np.maximum(A, 0.0) * np.maximum(self.velocity_factor(qd), 0.0)
         return S * np.maximum(AV, self.config.floor)
 
+    def angle_slope(self, q, qd, h: float = 1e-6) -> np.ndarray:
+        """∂Γ_max[i, d]/∂q_i (36, 2) N·m/rad at (q, qd): the slope of each row's strength
+        curve in its own coordinate, by central difference (step ``h`` rad). The analytic
+        rows depend on their own angle only, so one pair of evaluations with every angle
+        moved gives them all; the OpenSim rows, which also depend on a second coordinate,
+        are moved in their own coordinate alone."""
+        q = np.asarray(q, float)
+        slope = (self.max_torque(q + h, qd) - self.max_torque(q - h, qd)) / (2.0 * h)
+        if self.opensim is not None:
+            for i, _j in self._opensim_idx:
+                e = np.zeros_like(q)
+                e[i] = h
+                slope[i] = (self.max_torque(q + e, qd)[i] - self.max_torque(q - e, qd)[i]) / (2.0 * h)
+        return slope
+
     def isometric_peak(self) -> np.ndarray:
         """S (36, 2): peak isometric torque of the operator, N·m (the value at the peak angle)."""
         return self.peak.copy()
