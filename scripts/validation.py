@@ -19,7 +19,7 @@ import subprocess
 import sys
 import tempfile
 import time
-from concurrent.futures import ThreadPoolExecutor
+from concurrent.futures import ProcessPoolExecutor, ThreadPoolExecutor
 from pathlib import Path
 from types import SimpleNamespace
 
@@ -33,7 +33,11 @@ from fatigue_dhm_ros.core.analysis import human_from_params, pinocchio_configura
 from fatigue_dhm_ros.core.anthropometry import ANSUR_II_PRESETS
 from fatigue_dhm_ros.core.bag import open_bag, params_from_metadata
 from fatigue_dhm_ros.core.fatigue import DEFAULT_GROUPS
+from fatigue_dhm_ros.core.loop import Loop
 from fatigue_dhm_ros.core.params import dump_params, load_params
+from fatigue_dhm_ros.core.provenance import software
+from fatigue_dhm_ros.core.scenario import Scenario
+from fatigue_dhm_ros.core.strength import StrengthModel
 from fatigue_dhm_ros.core.task_analysis import segment_cycles
 
 matplotlib.use("Agg")
@@ -70,6 +74,7 @@ BODY_KEYS = ("human.stature", "human.mass", "human.sex")
 FULLER_MAIN = ("fuller_none", "fuller_adaptive")
 FULLER_TORQUES = ("sc_elevation_r", "sc_protraction_r", "arm_flex_r", "arm_add_r", "arm_rot_r", "elbow_flex_r",
                   "lumbar_extension", "lumbar_bending")
+FULLER_ANGLES = ("sc_elevation_r", "arm_flex_r", "arm_add_r", "elbow_flex_r", "lumbar_bending")
 TORQUE_WINDOW_S = 40.0      # s: the early (after 2 s) and late windows of the Fuller torque means
 BLOCK = 10                  # cycles per block of the Fuller curves (20 s)
 LAST_S = 20.0               # s: the window of the limit-cycle measure
@@ -106,6 +111,43 @@ def simulate(name: str, runs: Path) -> str:
     return f"{name}: {time.monotonic() - t0:.0f} s wall"
 
 
+def record(name: str, runs: Path) -> str:
+    """The run ``name`` by the in-process loop (core/loop.py, the computation of ``fatigue-dhm
+    simulate`` without its recorder), kept as ``<name>.npz`` in :func:`read_run`'s format:
+    only the arrays the measures need, with the parameters, the task and unit names, the stop
+    and the code's provenance (core/provenance.py). Writing the full bag costs most of a
+    simulate run's time (13 kB a step); the page needs six topics."""
+    config, over = RUNS[name]
+    flat = {**load_params(ROOT / config), **over}
+    if "human.preset" in over:
+        flat = {k: v for k, v in flat.items() if k not in BODY_KEYS}
+    for stale in (runs / name, runs / f"{name}.npz"):
+        if stale.is_dir():
+            shutil.rmtree(stale)
+        elif stale.exists():
+            stale.unlink()
+    t0 = time.monotonic()
+    loop = Loop(Scenario.from_params(flat))
+    keys = ("q", "base", "tau_cmd", "task_errors", "task_state", "exertion")
+    rows: dict[str, list] = {k: [] for k in keys}
+    steps = []
+    for data in loop.run():
+        steps.append(data.step)
+        for k in keys:
+            v = getattr(data, k)
+            rows[k].append(np.full(len(names.EXERTION_FIELDS), np.nan) if v is None else np.array(v, float))
+    dt = loop.scenario.dt
+    metadata = {"software": software(), "task": list(loop.task_names), "source": "scripts/validation.py record",
+                **loop.fatigue.bag_metadata()}
+    if loop.stop_reason:
+        metadata["task_stop"] = {"steps": len(steps), "reason": loop.stop_reason}
+    meta = {"metadata": metadata, "params": flat, "dt": dt, "tasks": list(loop.task_names)}
+    arrays = {k: np.array(v) for k, v in rows.items()}
+    np.savez(runs / f"{name}.npz", meta=json.dumps(meta, default=str), times=np.array(steps) * dt,
+             steps=np.array(steps), **arrays)
+    return f"{name}: {len(steps)} steps, {time.monotonic() - t0:.0f} s wall"
+
+
 # ----------------------------------------------------------------------------- reading
 READ = {messages.JOINT_STATES: "q", messages.BASE_STATE: "base", messages.TORQUE_COMMAND: "tau_cmd",
         messages.TASK_ERRORS: "task_errors", messages.TASK_STATE: "task_state", messages.EXERTION: "exertion"}
@@ -116,7 +158,8 @@ OPTIONAL = {"exertion"}
 def read_run(path: Path) -> SimpleNamespace:
     """:func:`read_bag`, cached in ``<bag>.npz`` beside the bag (read again when the bag is newer)."""
     cache = path.parent / f"{path.name}.npz"   # not with_suffix: a run name may hold a dot (x0.8)
-    if cache.exists() and cache.stat().st_mtime > (path / "metadata.yaml").stat().st_mtime:
+    if cache.exists() and (not path.exists()            # recorded in process (:func:`record`)
+                           or cache.stat().st_mtime > (path / "metadata.yaml").stat().st_mtime):
         with np.load(cache, allow_pickle=False) as z:
             meta = json.loads(str(z["meta"]))
             run = SimpleNamespace(path=path, **{k: z[k] for k in z.files if k != "meta"})
@@ -216,7 +259,10 @@ def fuller_blocks(run) -> dict:
     ci = names.COORDINATES.index
     torque = {c: (float(run.tau_cmd[early, ci(c)].mean()), float(run.tau_cmd[late, ci(c)].mean()))
               for c in FULLER_TORQUES}
-    return {"t": np.array(t), "blocks": blocks, "borg": block_borg, "torque": torque, "unit": block_unit,
+    angle = {c: (float(np.degrees(run.q[early, ci(c)].mean())), float(np.degrees(run.q[late, ci(c)].mean())))
+             for c in FULLER_ANGLES}
+    return {"t": np.array(t), "blocks": blocks, "borg": block_borg, "torque": torque, "angle": angle,
+            "strength_slopes": shoulder_strength_slopes(run.params, human, angle), "unit": block_unit,
             "matched": matched,
             "borg_end": float(borg[-1]) if len(borg) else np.nan,
             "time_to_borg8_s": float(run.times[reached[0]]) if len(reached) else None,
@@ -260,6 +306,7 @@ def figure_fuller(res: dict) -> str:
     fig, axes = plt.subplots(2, 2, figsize=(10, 6.5), sharex=True)
     for ax, (measure, sign, source) in zip(axes.ravel(), SIGNS):
         for name, style in (("fuller_none", "k--"), ("fuller_adaptive", "C0-"),
+                            ("fuller_adaptive_held_capacity", "C3--"),
                             *((f"fuller_adaptive_girdle_x{k}", f"C{i + 1}:") for i, k in enumerate(GIRDLE_FACTORS))):
             r = res[name]
             ax.plot(r["t"], r["blocks"][measure], style, marker=".", label=name)
@@ -388,6 +435,12 @@ def write_page(res: dict, figs: list[str], runs_dir: Path) -> None:
     for name in FULLER_MAIN:
         tq = res[name]["torque"]
         lines.append(f"| `{name}` | " + " | ".join(f"{tq[c][0]:+.2f} → {tq[c][1]:+.2f}" for c in FULLER_TORQUES) + " |")
+    angle_runs = (*FULLER_MAIN, "fuller_adaptive_held_capacity")
+    lines += ["", "Mean coordinate angles (deg) over the same windows (early → late); arm_add < 0 is abduction:", "",
+              "| run | " + " | ".join(FULLER_ANGLES) + " |", "|---|" + "---|" * len(FULLER_ANGLES)]
+    for name in angle_runs:
+        an = res[name]["angle"]
+        lines.append(f"| `{name}` | " + " | ".join(f"{an[c][0]:+.2f} → {an[c][1]:+.2f}" for c in FULLER_ANGLES) + " |")
     lines += ["", f"When each measure first leaves the first block by more than {DRIFT} (its unit): "
               "the posture changes over minutes, or only at the end.", "",
               "| measure | none | static_effort |", "|---|---|---|"]
@@ -468,9 +521,46 @@ def sensitivity_section(res: dict) -> list[str]:
                     "late − early changes by at most "
                     f"{max(np.ptp([d for d, _ok in cells]) for _m, _e, _s, *cells in rows):.2f} (deg or mm) "
                     "between the factors.")
-    out += ["",
-            "Not run: the sensitivity across the six operator presets (config/study_presets.yaml) and the "
-            "girdle row ±20 % without adaptation; this page says nothing about them."]
+    out += ["", "Not run: the girdle row ±20 % without adaptation (without adaptation nothing moves before "
+            "Borg 8 at ×1, section (d), and the girdle row is not the limiting one)."]
+    out += preset_section(res)
+    out += ablation_section(res)
+    return out
+
+
+def preset_section(res: dict) -> list[str]:
+    """The signs of the adapted Fuller run for each ANSUR II preset (``human.preset``)."""
+    runs = [f"fuller_adaptive_{p}" for p in PRESETS]
+    rows = sign_rows(res, runs)
+    out = ["", "### Across the six operator presets", "",
+           "The adapted Fuller run for each ANSUR II preset (`human.preset`, core/anthropometry.py: stature, mass "
+           "and sex of the 5th, 50th and 95th percentile man and woman; average strength and fatigability), "
+           "the configuration otherwise unchanged (the targets scale with each operator's landmarks):", "",
+           "| measure | expected | " + " | ".join(f"`{p}`" for p in PRESETS) + " |", "|---|---|" + "---|" * len(runs)]
+    for measure, exp, _source, *cells in rows:
+        out.append(f"| {measure} | {exp} | " + " | ".join(f"{d:+.2f} {mark(ok)}" for d, ok in cells) + " |")
+    out.append("| time to Borg 8 | | " + " | ".join(fmt_time(res[n]["time_to_borg8_s"]) for n in runs) + " |")
+    out.append("| limiting unit | | " + " | ".join(f"`{res[n]['limiting_unit']}`" for n in runs) + " |")
+    survive = [m for m, _e, _s, *cells in rows if all(ok for _d, ok in cells)]
+    out += ["", "Signs that come out for every preset: " + (", ".join(survive) if survive else "none") + "."]
+    for measure, _exp, _source, *cells in rows:
+        bad = [p for p, (_d, ok) in zip(PRESETS, cells) if not ok]
+        if bad and len(bad) < len(PRESETS):
+            out[-1] += f" {measure}: all but {', '.join(bad)}."
+    return out
+
+
+def ablation_section(res: dict) -> list[str]:
+    """The adapted Fuller run without each of its choices (ABLATIONS)."""
+    runs = ["fuller_adaptive", *ABLATIONS]
+    rows = sign_rows(res, runs)
+    out = ["", "## (c2) The adapted run without each of its choices", "",
+           "`fuller_adaptive` against the same run with one choice of `controller.adaptation` undone: "
+           + "; ".join(f"`{n}`: {what}" for n, what in ABLATIONS.items()) + ".", "",
+           "| measure | expected | " + " | ".join(f"`{n}`" for n in runs) + " |", "|---|---|" + "---|" * len(runs)]
+    for measure, exp, _source, *cells in rows:
+        out.append(f"| {measure} | {exp} | " + " | ".join(f"{d:+.2f} {mark(ok)}" for d, ok in cells) + " |")
+    out.append("| time to Borg 8 | | " + " | ".join(fmt_time(res[n]["time_to_borg8_s"]) for n in runs) + " |")
     return out
 
 
@@ -493,15 +583,38 @@ def explain(fuller, res) -> list[str]:
     blocks = min(len(none["borg"]), len(adapt["borg"]))
     borg_gap = float(np.max(np.abs(np.subtract(none["borg"][:blocks], adapt["borg"][:blocks]))))
     sizes = ", ".join(f"{m.split(' mean')[0].split(' per')[0]} {d1:+.2f}" for m, _e, _s, _n, (d1, _ok) in fuller)
+    delay = (adapt["time_to_borg8_s"] or np.nan) - (none["time_to_borg8_s"] or np.nan)
     out.append(f"- **Sizes.** With adaptation, late − early: {sizes} (deg, deg, mm, deg). Only the "
                "directions are compared: Fuller et al. 2009's numeric results were not retrieved (they are not in "
-               "the paper's searchable text), so no size is checked against theirs. Both runs reach Borg "
-               f"{BORG_STOP:g} at {fmt_time(none['time_to_borg8_s'])} (none) and "
+               "the paper's searchable text), so no size is checked against theirs. Borg "
+               f"{BORG_STOP:g} comes at {fmt_time(none['time_to_borg8_s'])} (none) and "
                f"{fmt_time(adapt['time_to_borg8_s'])} (static_effort), limited by `{none['limiting_unit']}` and "
-               f"`{adapt['limiting_unit']}`: the adaptation does not delay the stop (the Borg proxy per block "
-               f"differs between the runs by at most {borg_gap:.3f}). The drift relieves the abductors a little "
-               f"(arm_add_r {adapt['torque']['arm_add_r'][0]:+.2f} → {adapt['torque']['arm_add_r'][1]:+.2f} N·m; "
-               "the torque table above), too little to change the limiting unit's 3CC course.")
+               f"`{adapt['limiting_unit']}`: the adaptation "
+               + (f"delays the stop by {delay:.0f} s" if abs(delay) >= 1.0 else "does not change the stop")
+               + f" (the Borg proxy per block differs between the runs by at most {borg_gap:.3f}).")
+    held = res.get("fuller_adaptive_held_capacity")
+    if held is not None:
+        g, h = SIGNS[0][0], SIGNS[1][0]
+        dg, dh = (held["blocks"][m][-1] - held["blocks"][m][0] for m in (g, h))
+        dg1, dh1 = (adapt["blocks"][m][-1] - adapt["blocks"][m][0] for m in (g, h))
+        slope = adapt["strength_slopes"]
+        out.append(
+            "- **Why the girdle rises and the humerus falls.** The drift goes down the excess of the fatigued over "
+            "the fresh effort, Σ c_i ρ_i², ρ_i = τ_i/Γ_max,i(q) the relative load of each coordinate direction and "
+            "c_i = 1/(1 − M_F)² − 1 its fatigue weight, with the fingertip, the elbow height and the CoM held. The "
+            "static torques hardly depend on the posture in that null space (the torque table above: arm_add_r "
+            f"{adapt['torque']['arm_add_r'][0]:+.2f} → {adapt['torque']['arm_add_r'][1]:+.2f} N·m as the posture "
+            "drifts), but the shoulder's capacity does: at the early mean posture of `fuller_adaptive` the "
+            "strength model's Γ_max changes by "
+            + ", ".join(f"{v:+.2f} %/deg of {k}" for k, v in slope.items())
+            + " (core/strength_sources.py: flexion 89.9 N·m at 0° and 68.6 N·m at 45°). Lowering the humerus "
+            "(less flexion and abduction) therefore raises the fatigued deltoid's capacity and lowers its relative "
+            "load, and with the elbow held at shoulder height the shoulder must rise for the humerus to drop: the "
+            f"girdle goes up ({dg1:+.2f}°) and humerothoracic elevation down ({dh1:+.2f}°). With Γ_max held at the "
+            f"state's value (`fuller_adaptive_held_capacity`, the model's first form) only the small torque "
+            f"changes remain and they point the other way: girdle {dg:+.2f}°, humerothoracic {dh:+.2f}°. The "
+            "model has no scapular upward rotation, so the girdle elevation here is the sternoclavicular "
+            "elevation alone.")
     for measure, exp, _source, _c0, (d1, ok1) in fuller:
         if ok1 is None:
             out.append(f"- **{measure}** does not change with adaptation ({d1:+.2f}), expected {exp}. "
@@ -521,28 +634,44 @@ def explain(fuller, res) -> list[str]:
 
 
 REASONS = {
-    SIGNS[0][0]: ("The drift goes down the fatigue-weighted static effort Σ w_i τ_i², w_i = 1/τ_max,i(f)² − "
-                  "1/Γ_max,i², so it takes load off the coordinates whose capacity has fallen most. In this model "
-                  "that direction, with the fingertip, the elbow height and the CoM held, lowers the girdle and "
-                  "raises the humerus in the glenohumeral joint: the abduction torque falls while the girdle "
-                  "elevation torque stays (the torque table above). Fuller's subjects raise the girdle, recruiting "
-                  "the upper trapezius as the deltoid tires, and the effort gradient never loads one unit more to "
-                  "relieve another unless the weighted sum falls. Why the gradient points down has not been "
-                  "isolated in these runs; a candidate is the model's girdle, which has elevation and protraction "
-                  "at the sternoclavicular joint but no scapular upward rotation, the motion that goes with the "
-                  "girdle elevation Fuller measured."),
-    SIGNS[1][0]: ("The elbow height is held (`elbow_r` in `controller.adaptation.tasks`), so as the girdle drops "
-                  "the humerus must elevate more relative to the thorax to keep the elbow at shoulder height: "
-                  "humerothoracic elevation follows the girdle with the opposite sign."),
+    SIGNS[0][0]: ("The drift follows the relative loads of the fatigued units (above, \"Why the girdle rises\"); in "
+                  "this run the girdle's own load and the other units' weights outweigh the deltoid's capacity "
+                  "gain from a lower arm. Not isolated further."),
+    SIGNS[1][0]: ("The elbow height is held (`elbow_r` in `controller.adaptation.tasks`), so humerothoracic "
+                  "elevation follows the girdle with the opposite sign: as the girdle drops the humerus must "
+                  "elevate more relative to the thorax to keep the elbow at shoulder height."),
     SIGNS[2][0]: ("The drift keeps the CoM task (`controller.adaptation.tasks` includes `com`), so the reference "
-                  "cannot move the CoM; it moves only through the compromise of the weighted tasks of the LQP. A "
-                  "drift free to move the CoM would need a balance model (the support polygon) instead of the "
-                  "CoM task."),
+                  "cannot move the CoM; it moves only through the compromise of the weighted tasks of the LQP, by "
+                  "fractions of a millimetre. Freed (`fuller_adaptive_com_free`, section (c2): the CoM task's "
+                  "target follows the drift within the support polygon), the CoM moves by millimetres, and the "
+                  "sign there is the model's, not Fuller's: the stance legs' effort is not in the static effort (the "
+                  "legs are children of the free-floating pelvis in the model's tree, so their static torque is "
+                  "that of a hanging leg), so moving the CoM costs only the posture change and the drift moves it "
+                  "wherever that relieves the arm. A shift to the non-reaching side needs the stance's load "
+                  "(ankle and hip torques of the standing legs) or a balance criterion in the effort."),
     SIGNS[3][0]: ("The reference is one posture for the whole 2 s cycle (T = 60 s), so the drift changes the mean "
-                  "posture, not the movement within a cycle: it cannot widen the trunk's range per cycle. In this "
-                  "model the range per cycle grows only when a bound binds within the cycle, which does not happen "
-                  f"before Borg {BORG_STOP:g} (above)."),
+                  "posture, not the movement within a cycle, and the trunk task (`controller.tasks.trunk`, "
+                  "orientation weight 10) holds the thorax where it starts: the drift cannot widen the trunk's "
+                  "range per cycle. In this model the range per cycle grows only when a bound binds within the "
+                  f"cycle, which does not happen before Borg {BORG_STOP:g} (above)."),
 }
+
+
+def shoulder_strength_slopes(params, human, angle: dict) -> dict:
+    """(1/Γ_max) ∂Γ_max/∂q in %/deg of the right deltoid's directions (towards more flexion and
+    more abduction) at the early mean posture ``angle`` (the other coordinates at 0), from the
+    strength model of the run's operator (core/strength.py)."""
+    strength = StrengthModel.from_params(params, human.mass, human.stature, human.sex)
+    q = np.zeros(len(names.COORDINATES))
+    for c, (early, _late) in angle.items():
+        q[names.COORDINATES.index(c)] = np.radians(early)
+    gamma, slope = strength.max_torque(q, 0 * q), strength.angle_slope(q, 0 * q)
+    out = {}
+    for label, c, d, sign in (("shoulder flexion (arm_flex_r+)", "arm_flex_r", 0, 1.0),
+                              ("abduction (arm_add_r−)", "arm_add_r", 1, -1.0)):
+        i = names.COORDINATES.index(c)
+        out[label] = float(100.0 * np.radians(1.0) * sign * slope[i, d] / gamma[i, d])
+    return out
 
 
 def main(argv=None) -> int:
@@ -551,13 +680,19 @@ def main(argv=None) -> int:
     ap.add_argument("--runs", type=Path, default=ROOT / "bags" / "validation", help="bag directory")
     ap.add_argument("--jobs", type=int, default=2, help="runs simulated at the same time")
     ap.add_argument("--only", nargs="+", choices=list(RUNS), default=list(RUNS), help="the runs --simulate records")
+    ap.add_argument("--bags", action="store_true", help="--simulate records full bags with fatigue-dhm simulate "
+                    "(default: the measures' arrays by the in-process loop, several times faster)")
     args = ap.parse_args(argv)
     args.runs.mkdir(parents=True, exist_ok=True)
-    if args.simulate:
+    if args.simulate and args.bags:
         with ThreadPoolExecutor(args.jobs) as pool:
             for line in pool.map(lambda n: simulate(n, args.runs), args.only):
                 print(line, flush=True)
-    missing = [name for name in RUNS if not (args.runs / name).exists()]
+    elif args.simulate:
+        with ProcessPoolExecutor(args.jobs) as pool:
+            for line in pool.map(record, args.only, [args.runs] * len(args.only)):
+                print(line, flush=True)
+    missing = [name for name in RUNS if not ((args.runs / name).exists() or (args.runs / f"{name}.npz").exists())]
     if missing:
         print(f"no page: runs missing in {args.runs}: {', '.join(missing)} (record them with --simulate --only)")
         return 1

@@ -188,3 +188,27 @@ def test_angle_slope_is_the_strength_curves_own_derivative():
         one = (strength.max_torque(q + e, qd)[i] - strength.max_torque(q - e, qd)[i]) / 2e-4
         np.testing.assert_allclose(slope[i], one, rtol=1e-5, atol=1e-6)
     assert np.abs(slope[names.COORDINATES.index("arm_flex_r")]).max() > 1.0    # N·m/rad: a real slope
+
+
+def test_a_free_com_target_stops_the_margin_inside_the_support_polygon():
+    """Hand calculation: sole corners on the rectangle |x| ≤ 0.10, |y| ≤ 0.05 m and a margin
+    of 0.03 m leave |x| ≤ 0.07, |y| ≤ 0.02; a goal 0.2 m ahead stops at x = 0.07 on its line,
+    one inside stays, and a start outside the shrunk polygon does not move."""
+    scenario = Scenario.from_file(FULLER, {"controller.adaptation.tasks": ["hand_r", "elbow_r"]})
+    loop = Loop(scenario)
+    adaptation = loop.controller.adaptation
+    assert adaptation.com_task is loop.controller.controller.com_task
+    corners = iter([(0.10, 0.05), (0.10, -0.05), (-0.10, 0.05), (-0.10, -0.05)] * 2)
+    placements = {c: pin.SE3(np.eye(3), np.array([*next(corners), 0.0])) for c in adaptation.corner_ids}
+
+    class State:
+        def placement(self, fid):
+            return placements[fid]
+
+    start = np.array([0.0, 0.0, 0.9])
+    np.testing.assert_allclose(adaptation.within_support(State(), start, np.array([0.2, 0.01, 0.8])),
+                               [0.07, 0.0035, 0.865], atol=1e-12)
+    np.testing.assert_allclose(adaptation.within_support(State(), start, np.array([0.01, 0.01, 0.9])),
+                               [0.01, 0.01, 0.9], atol=1e-12)
+    outside = np.array([0.0, 0.03, 0.9])
+    np.testing.assert_array_equal(adaptation.within_support(State(), outside, np.array([0.0, 0.0, 0.9])), outside)
