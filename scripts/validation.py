@@ -127,6 +127,7 @@ def record(name: str, runs: Path) -> str:
         elif stale.exists():
             stale.unlink()
     t0 = time.monotonic()
+    made_by = software()             # the code as the run starts (cached per process)
     loop = Loop(Scenario.from_params(flat))
     keys = ("q", "base", "tau_cmd", "task_errors", "task_state", "exertion")
     rows: dict[str, list] = {k: [] for k in keys}
@@ -137,7 +138,7 @@ def record(name: str, runs: Path) -> str:
             v = getattr(data, k)
             rows[k].append(np.full(len(names.EXERTION_FIELDS), np.nan) if v is None else np.array(v, float))
     dt = loop.scenario.dt
-    metadata = {"software": software(), "task": list(loop.task_names), "source": "scripts/validation.py record",
+    metadata = {"software": made_by, "task": list(loop.task_names), "source": "scripts/validation.py record",
                 **loop.fatigue.bag_metadata()}
     if loop.stop_reason:
         metadata["task_stop"] = {"steps": len(steps), "reason": loop.stop_reason}
@@ -504,12 +505,8 @@ def sensitivity_section(res: dict) -> list[str]:
            "The upper trapezius row (`fatigue.groups.trapezius`) has no published 3CC fit (core/fatigue.py states "
            "its assumption); its F and R are scaled together by "
            + ", ".join(f"×{k}" for k in GIRDLE_FACTORS) + " on the adapted Fuller run. Late − early per measure "
-           "(✓: the expected sign):", "",
-           "| measure | expected | " + " | ".join(f"`{n}`" for n in runs) + " |", "|---|---|" + "---|" * len(runs)]
-    for measure, exp, _source, *cells in rows:
-        out.append(f"| {measure} | {exp} | " + " | ".join(f"{d:+.2f} {mark(ok)}" for d, ok in cells) + " |")
-    out.append("| time to Borg 8 | | " + " | ".join(fmt_time(res[n]["time_to_borg8_s"]) for n in runs) + " |")
-    out.append("| limiting unit | | " + " | ".join(f"`{res[n]['limiting_unit']}`" for n in runs) + " |")
+           "(✓: the expected sign):", ""]
+    out += sign_table(res, runs, rows, [f"`{n}`" for n in runs])
     survive = [m for m, _e, _s, *cells in rows if all(ok for _d, ok in cells)]
     same = [m for m, _e, _s, *cells in rows if len({ok for _d, ok in cells}) == 1]
     limiting = {res[n]["limiting_unit"] for n in runs}
@@ -535,12 +532,8 @@ def preset_section(res: dict) -> list[str]:
     out = ["", "### Across the six operator presets", "",
            "The adapted Fuller run for each ANSUR II preset (`human.preset`, core/anthropometry.py: stature, mass "
            "and sex of the 5th, 50th and 95th percentile man and woman; average strength and fatigability), "
-           "the configuration otherwise unchanged (the targets scale with each operator's landmarks):", "",
-           "| measure | expected | " + " | ".join(f"`{p}`" for p in PRESETS) + " |", "|---|---|" + "---|" * len(runs)]
-    for measure, exp, _source, *cells in rows:
-        out.append(f"| {measure} | {exp} | " + " | ".join(f"{d:+.2f} {mark(ok)}" for d, ok in cells) + " |")
-    out.append("| time to Borg 8 | | " + " | ".join(fmt_time(res[n]["time_to_borg8_s"]) for n in runs) + " |")
-    out.append("| limiting unit | | " + " | ".join(f"`{res[n]['limiting_unit']}`" for n in runs) + " |")
+           "the configuration otherwise unchanged (the targets scale with each operator's landmarks):", ""]
+    out += sign_table(res, runs, rows, [f"`{p}`" for p in PRESETS])
     survive = [m for m, _e, _s, *cells in rows if all(ok for _d, ok in cells)]
     out += ["", "Signs that come out for every preset: " + (", ".join(survive) if survive else "none") + "."]
     for measure, _exp, _source, *cells in rows:
@@ -553,14 +546,19 @@ def preset_section(res: dict) -> list[str]:
 def ablation_section(res: dict) -> list[str]:
     """The adapted Fuller run without each of its choices (ABLATIONS)."""
     runs = ["fuller_adaptive", *ABLATIONS]
-    rows = sign_rows(res, runs)
     out = ["", "## (c2) The adapted run without each of its choices", "",
            "`fuller_adaptive` against the same run with one choice of `controller.adaptation` undone: "
-           + "; ".join(f"`{n}`: {what}" for n, what in ABLATIONS.items()) + ".", "",
-           "| measure | expected | " + " | ".join(f"`{n}`" for n in runs) + " |", "|---|---|" + "---|" * len(runs)]
+           + "; ".join(f"`{n}`: {what}" for n, what in ABLATIONS.items()) + ".", ""]
+    return out + sign_table(res, runs, sign_rows(res, runs), [f"`{n}`" for n in runs])
+
+
+def sign_table(res: dict, runs: list, rows: list, heads: list) -> list[str]:
+    """Late − early of each measure with its mark, the time to Borg 8 and the limiting unit, one column a run."""
+    out = ["| measure | expected | " + " | ".join(heads) + " |", "|---|---|" + "---|" * len(runs)]
     for measure, exp, _source, *cells in rows:
         out.append(f"| {measure} | {exp} | " + " | ".join(f"{d:+.2f} {mark(ok)}" for d, ok in cells) + " |")
     out.append("| time to Borg 8 | | " + " | ".join(fmt_time(res[n]["time_to_borg8_s"]) for n in runs) + " |")
+    out.append("| limiting unit | | " + " | ".join(f"`{res[n]['limiting_unit']}`" for n in runs) + " |")
     return out
 
 
