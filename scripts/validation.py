@@ -3,11 +3,12 @@ reference with and without posture adaptation (issue #20).
 
     .venv/bin/python scripts/validation.py [--simulate] [--runs DIR] [--jobs N]
 
-``--simulate`` first records the named runs of :data:`RUNS` with ``fatigue-dhm simulate``
-(in process) into DIR (default bags/validation; an existing bag is run again); without it
-the bags in DIR are read. Then docs/validation.md and docs/figures/validation_*.png are
-written. Re-run after any change of the model: every number of the page comes from the
-bags.
+``--simulate`` first records the named runs of :data:`RUNS` into DIR (default bags/validation;
+an existing run is run again): by the in-process loop into ``<name>.npz`` (:func:`record`), or
+with ``--bags`` as full bags of ``fatigue-dhm simulate``; without it the runs in DIR are read
+(a bag, or a ``<name>.npz`` alone). Then docs/validation.md and docs/figures/validation_*.png
+are written. Re-run after any change of the model: every number of the page comes from the
+runs.
 """
 from __future__ import annotations
 
@@ -405,8 +406,14 @@ def write_page(res: dict, figs: list[str], runs_dir: Path) -> None:
         given = ", ".join(f"`{k}: {v:.6g}`" if isinstance(v, float) else f"`{k}: {v}`" for k, v in over.items())
         lines.append(f"| `{name}` | `{config}` | {given or '—'} | {commit_of(res[name]['software'])} |")
     lines += ["", same_model_code(res)]
-    lines += ["", f"Bags: `{runs_dir.relative_to(ROOT) if runs_dir.is_relative_to(ROOT) else runs_dir}` "
-              "(`fatigue-dhm simulate`, in process). The bound-only behaviour of the reference paper "
+    where = runs_dir.relative_to(ROOT) if runs_dir.is_relative_to(ROOT) else runs_dir
+    bags = sorted(n for n in RUNS if (runs_dir / n).is_dir())
+    lines += ["", f"Runs: `{where}`. "
+              + (f"Bags of `fatigue-dhm simulate` (in process): {', '.join(f'`{n}`' for n in bags)}; the others "
+                 if bags else "Every run ")
+              + "recorded by the in-process loop into `<name>.npz` (`scripts/validation.py` `record`: the "
+              "computation of `fatigue-dhm simulate` without its recorder, only the arrays the measures read; on a "
+              "3 s Fuller run they equal the bag's bit for bit). The bound-only behaviour of the reference paper "
               "(`controller.adaptation.model: none`) is the baseline of every comparison; the adapted runs use "
               "`static_effort` (core/controller/posture_adaptation.py, "
               "[posture adaptation](guide/posture-adaptation.md)). "
@@ -613,16 +620,22 @@ def explain(fuller, res) -> list[str]:
             f"changes remain and they point the other way: girdle {dg:+.2f}°, humerothoracic {dh:+.2f}°. The "
             "model has no scapular upward rotation, so the girdle elevation here is the sternoclavicular "
             "elevation alone.")
+    free = res.get("fuller_adaptive_com_free")
+    com_free = ""
+    if free is not None:
+        v = free["blocks"][SIGNS[2][0]]
+        com_free = (f" Measured: with the CoM freed (`fuller_adaptive_com_free`) it moves {v[-1] - v[0]:+.2f} mm "
+                    f"({'towards the non-reaching side' if v[-1] > v[0] else 'towards the reaching side'}).")
     for measure, exp, _source, _c0, (d1, ok1) in fuller:
+        reason = REASONS[measure] + (com_free if measure == SIGNS[2][0] else "")
         if ok1 is None:
-            out.append(f"- **{measure}** does not change with adaptation ({d1:+.2f}), expected {exp}. "
-                       + REASONS[measure])
+            out.append(f"- **{measure}** does not change with adaptation ({d1:+.2f}), expected {exp}. " + reason)
         elif not ok1:
             out.append(f"- **{measure}** goes {'up' if d1 > 0 else 'down'} ({d1:+.2f}) with adaptation, "
-                       f"expected {exp}. " + REASONS[measure])
+                       f"expected {exp}. " + reason)
         elif measure == SIGNS[2][0]:
             out.append(f"- **{measure}** has the expected sign with adaptation but its size ({d1:+.2f} mm) "
-                       "is far below anything a force plate or motion capture resolves. " + REASONS[measure])
+                       "is far below anything a force plate or motion capture resolves. " + reason)
     lim = res["reference_adaptive"]["p2p_deg"]
     bad = [c for c in LIMIT_CYCLE if lim[c] >= CYCLE_LIMIT_DEG]
     if bad:
@@ -641,8 +654,8 @@ REASONS = {
     SIGNS[2][0]: ("The drift keeps the CoM task (`controller.adaptation.tasks` includes `com`), so the reference "
                   "cannot move the CoM; it moves only through the compromise of the weighted tasks of the LQP, by "
                   "fractions of a millimetre. Freed (`fuller_adaptive_com_free`, section (c2): the CoM task's "
-                  "target follows the drift within the support polygon), the CoM moves by millimetres, and the "
-                  "sign there is the model's, not Fuller's: the stance legs' effort is not in the static effort (the "
+                  "target follows the drift within the support polygon), its direction is the model's, not "
+                  "Fuller's: the stance legs' effort is not in the static effort (the "
                   "legs are children of the free-floating pelvis in the model's tree, so their static torque is "
                   "that of a hanging leg), so moving the CoM costs only the posture change and the drift moves it "
                   "wherever that relieves the arm. A shift to the non-reaching side needs the stance's load "

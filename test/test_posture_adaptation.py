@@ -116,6 +116,8 @@ def test_dummy_with_lagged_bounds_gives_the_loops_reference_and_torques():
     ("controller.adaptation.model", "fatigue", "controller.adaptation.model"),
     ("controller.adaptation.time_constant", 0.0, "controller.adaptation.time_constant"),
     ("controller.adaptation.speed", 1.0, "unknown parameter 'controller.adaptation.speed'"),
+    ("controller.adaptation.capacity_angle", "sometimes", "controller.adaptation.capacity_angle"),
+    ("controller.adaptation.support_margin", -0.01, "controller.adaptation.support_margin"),
 ])
 def test_bad_keys_fail_naming_them(key, value, text):
     with pytest.raises(ParameterError, match=text):

@@ -9,6 +9,9 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from fatigue_dhm_ros.core.analysis import human_from_params
+from fatigue_dhm_ros.core.params import load_params
+
 ROOT = Path(__file__).resolve().parents[1]
 PAGE = ROOT / "docs" / "validation.md"
 
@@ -58,3 +61,16 @@ def test_sign_marks_no_change_below_the_drift(script):
     rows = script.sign_rows(res)
     assert [r[3][1] for r in rows] == [None, None, True, False]      # expected +, -, +, +
     assert [r[4][1] for r in rows] == [True, False, False, True]
+
+
+def test_shoulder_flexion_slope_is_the_gaussian_through_the_two_published_torques(script):
+    """Hand calculation: the flexion row is a Gaussian peaked at 0° through 89.9 N·m at 0° and
+    68.6 N·m at 45° (men), σ = 45°/√(−2 ln(68.6/89.9)) = 61.19°, so its relative slope at θ is
+    −θ/σ² per degree: −1.006 %/deg at 37.66°."""
+    params = load_params(ROOT / "config" / "fuller_reaching.yaml")
+    human = human_from_params(params)
+    theta = 37.66
+    sigma = 45.0 / np.sqrt(-2.0 * np.log(68.6 / 89.9))
+    slopes = script.shoulder_strength_slopes(params, human, {"arm_flex_r": (theta, 0.0), "arm_add_r": (-56.7, 0.0)})
+    assert slopes["shoulder flexion (arm_flex_r+)"] == pytest.approx(-100.0 * theta / sigma ** 2, rel=1e-3)
+    assert slopes["abduction (arm_add_r−)"] < 0.0        # abductors also weaker the more the arm is abducted
