@@ -273,6 +273,11 @@ def fuller_blocks(run) -> dict:
             "software": run.metadata.get("software") or {}}
 
 
+def fuller_measures(path: Path) -> dict:
+    """:func:`fuller_blocks` of the run at ``path`` (one process of the page's pool)."""
+    return fuller_blocks(read_run(path))
+
+
 def unit_name(units: list, indices: np.ndarray) -> str:
     """The unit that limits most often among the /dhm/exertion ``limiting_unit`` indices."""
     idx = indices[np.isfinite(indices)].astype(int)
@@ -707,11 +712,13 @@ def main(argv=None) -> int:
     if missing:
         print(f"no page: runs missing in {args.runs}: {', '.join(missing)} (record them with --simulate --only)")
         return 1
-    runs = {name: read_run(args.runs / name) for name in RUNS}
-    res = {name: fuller_blocks(runs[name]) for name in RUNS if name.startswith("fuller_")}
-    res.update({name: reference_measures(runs[name]) for name in ("reference_none", "reference_adaptive")})
+    fuller = [name for name in RUNS if name.startswith("fuller_")]
+    with ProcessPoolExecutor(args.jobs) as pool:       # the kinematics of every step: a minute a run
+        res = dict(zip(fuller, pool.map(fuller_measures, [args.runs / n for n in fuller])))
+    reference = {name: read_run(args.runs / name) for name in ("reference_none", "reference_adaptive")}
+    res.update({name: reference_measures(run) for name, run in reference.items()})
     FIGURES.mkdir(parents=True, exist_ok=True)
-    figs = [figure_fuller(res), figure_reference(runs)]
+    figs = [figure_fuller(res), figure_reference(reference)]
     write_page(res, figs, args.runs)
     print(f"wrote {os.path.relpath(PAGE)} and {', '.join(figs)}")
     return 0
