@@ -70,6 +70,8 @@ scenario, the girdle row and the presets (sensitivity), and the adapted Fuller r
 each of its two choices (the strength curves' slope, the CoM held)."""
 ABLATIONS = {"fuller_adaptive_held_capacity": "`capacity_angle: false` (Γ_max held at the state's value)",
              "fuller_adaptive_com_free": "`tasks: [hand_r, elbow_r]` (the CoM target follows the drift)"}
+OPTIONAL_RUNS = tuple(f"fuller_adaptive_{p}" for p in PRESETS)
+"""Runs ``--partial`` may leave out of the page (it names them as not recorded)."""
 BODY_KEYS = ("human.stature", "human.mass", "human.sex")
 """Dropped from a configuration when a run's overrides name ``human.preset`` (they exclude each other)."""
 FULLER_MAIN = ("fuller_none", "fuller_adaptive")
@@ -408,8 +410,14 @@ def write_page(res: dict, figs: list[str], runs_dir: Path) -> None:
              "`.venv/bin/python scripts/validation.py --simulate` after a change of the model).", "",
              "| run | configuration | overrides | code commit |", "|---|---|---|---|"]
     for name, (config, over) in RUNS.items():
+        if name not in res:
+            continue
         given = ", ".join(f"`{k}: {v:.6g}`" if isinstance(v, float) else f"`{k}: {v}`" for k, v in over.items())
         lines.append(f"| `{name}` | `{config}` | {given or '—'} | {commit_of(res[name]['software'])} |")
+    absent = [n for n in RUNS if n not in res]
+    if absent:
+        lines += ["", "Not recorded: " + ", ".join(f"`{n}`" for n in absent) + " (the page was written with "
+                  "`--partial` before these runs ended; they are left out of every table)."]
     lines += ["", same_model_code(res)]
     where = runs_dir.relative_to(ROOT) if runs_dir.is_relative_to(ROOT) else runs_dir
     bags = sorted(n for n in RUNS if (runs_dir / n).is_dir())
@@ -539,18 +547,19 @@ def sensitivity_section(res: dict) -> list[str]:
 
 def preset_section(res: dict) -> list[str]:
     """The signs of the adapted Fuller run for each ANSUR II preset (``human.preset``)."""
-    runs = [f"fuller_adaptive_{p}" for p in PRESETS]
+    presets = [p for p in PRESETS if f"fuller_adaptive_{p}" in res]
+    runs = [f"fuller_adaptive_{p}" for p in presets]
     rows = sign_rows(res, runs)
-    out = ["", "### Across the six operator presets", "",
+    out = ["", f"### Across the operator presets ({len(presets)} of {len(PRESETS)} recorded)", "",
            "The adapted Fuller run for each ANSUR II preset (`human.preset`, core/anthropometry.py: stature, mass "
            "and sex of the 5th, 50th and 95th percentile man and woman; average strength and fatigability), "
            "the configuration otherwise unchanged (the targets scale with each operator's landmarks):", ""]
-    out += sign_table(res, runs, rows, [f"`{p}`" for p in PRESETS])
+    out += sign_table(res, runs, rows, [f"`{p}`" for p in presets])
     survive = [m for m, _e, _s, *cells in rows if all(ok for _d, ok in cells)]
     out += ["", "Signs that come out for every preset: " + (", ".join(survive) if survive else "none") + "."]
     for measure, _exp, _source, *cells in rows:
-        bad = [p for p, (_d, ok) in zip(PRESETS, cells) if not ok]
-        if bad and len(bad) < len(PRESETS):
+        bad = [p for p, (_d, ok) in zip(presets, cells) if not ok]
+        if bad and len(bad) < len(presets):
             out[-1] += f" {measure}: all but {', '.join(bad)}."
     return out
 
@@ -696,6 +705,8 @@ def main(argv=None) -> int:
     ap.add_argument("--runs", type=Path, default=ROOT / "bags" / "validation", help="bag directory")
     ap.add_argument("--jobs", type=int, default=2, help="runs simulated at the same time")
     ap.add_argument("--only", nargs="+", choices=list(RUNS), default=list(RUNS), help="the runs --simulate records")
+    ap.add_argument("--partial", action="store_true", help="write the page without the preset runs that are "
+                    "missing (the page names them as not recorded)")
     ap.add_argument("--bags", action="store_true", help="--simulate records full bags with fatigue-dhm simulate "
                     "(default: the measures' arrays by the in-process loop, several times faster)")
     args = ap.parse_args(argv)
@@ -709,10 +720,12 @@ def main(argv=None) -> int:
             for line in pool.map(record, args.only, [args.runs] * len(args.only)):
                 print(line, flush=True)
     missing = [name for name in RUNS if not ((args.runs / name).exists() or (args.runs / f"{name}.npz").exists())]
-    if missing:
-        print(f"no page: runs missing in {args.runs}: {', '.join(missing)} (record them with --simulate --only)")
+    required = [name for name in missing if name not in OPTIONAL_RUNS or not args.partial]
+    if required:
+        print(f"no page: runs missing in {args.runs}: {', '.join(required)} (record them with --simulate --only"
+              + ("" if args.partial else "; --partial writes the page without missing preset runs") + ")")
         return 1
-    fuller = [name for name in RUNS if name.startswith("fuller_")]
+    fuller = [name for name in RUNS if name.startswith("fuller_") and name not in missing]
     with ProcessPoolExecutor(args.jobs) as pool:       # the kinematics of every step: a minute a run
         res = dict(zip(fuller, pool.map(fuller_measures, [args.runs / n for n in fuller])))
     reference = {name: read_run(args.runs / name) for name in ("reference_none", "reference_adaptive")}
