@@ -70,7 +70,7 @@ scenario, the girdle row and the presets (sensitivity), and the adapted Fuller r
 each of its two choices (the strength curves' slope, the CoM held)."""
 ABLATIONS = {"fuller_adaptive_held_capacity": "`capacity_angle: false` (Γ_max held at the state's value)",
              "fuller_adaptive_com_free": "`tasks: [hand_r, elbow_r]` (the CoM target follows the drift)"}
-OPTIONAL_RUNS = tuple(f"fuller_adaptive_{p}" for p in PRESETS)
+OPTIONAL_RUNS = (*(f"fuller_adaptive_{p}" for p in PRESETS), "fuller_adaptive_com_free")
 """Runs ``--partial`` may leave out of the page (it names them as not recorded)."""
 BODY_KEYS = ("human.stature", "human.mass", "human.sex")
 """Dropped from a configuration when a run's overrides name ``human.preset`` (they exclude each other)."""
@@ -417,7 +417,7 @@ def write_page(res: dict, figs: list[str], runs_dir: Path) -> None:
     absent = [n for n in RUNS if n not in res]
     if absent:
         lines += ["", "Not recorded: " + ", ".join(f"`{n}`" for n in absent) + " (the page was written with "
-                  "`--partial` before these runs ended; they are left out of every table)."]
+                  "`--partial` before these runs ended; they are left out of every table and figure)."]
     lines += ["", same_model_code(res)]
     where = runs_dir.relative_to(ROOT) if runs_dir.is_relative_to(ROOT) else runs_dir
     bags = sorted(n for n in RUNS if (runs_dir / n).is_dir())
@@ -566,10 +566,11 @@ def preset_section(res: dict) -> list[str]:
 
 def ablation_section(res: dict) -> list[str]:
     """The adapted Fuller run without each of its choices (ABLATIONS)."""
-    runs = ["fuller_adaptive", *ABLATIONS]
+    runs = ["fuller_adaptive", *(n for n in ABLATIONS if n in res)]
     out = ["", "## (c2) The adapted run without each of its choices", "",
            "`fuller_adaptive` against the same run with one choice of `controller.adaptation` undone: "
-           + "; ".join(f"`{n}`: {what}" for n, what in ABLATIONS.items()) + ".", ""]
+           + "; ".join(f"`{n}`: {what}" + ("" if n in res else " (not recorded)") for n, what in ABLATIONS.items())
+           + ".", ""]
     return out + sign_table(res, runs, sign_rows(res, runs), [f"`{n}`" for n in runs])
 
 
@@ -667,9 +668,9 @@ REASONS = {
                   "elevate more relative to the thorax to keep the elbow at shoulder height."),
     SIGNS[2][0]: ("The drift keeps the CoM task (`controller.adaptation.tasks` includes `com`), so the reference "
                   "cannot move the CoM; it moves only through the compromise of the weighted tasks of the LQP, by "
-                  "fractions of a millimetre. Freed (`fuller_adaptive_com_free`, section (c2): the CoM task's "
-                  "target follows the drift within the support polygon), its direction is the model's, not "
-                  "Fuller's: the stance legs' effort is not in the static effort (the "
+                  "fractions of a millimetre. Freed (`tasks` without `com`, run `fuller_adaptive_com_free`: the "
+                  "CoM task's target follows the drift within the support polygon), its direction is the model's, "
+                  "not Fuller's: the stance legs' effort is not in the static effort (the "
                   "legs are children of the free-floating pelvis in the model's tree, so their static torque is "
                   "that of a hanging leg), so moving the CoM costs only the posture change and the drift moves it "
                   "wherever that relieves the arm. A shift to the non-reaching side needs the stance's load "
@@ -705,8 +706,8 @@ def main(argv=None) -> int:
     ap.add_argument("--runs", type=Path, default=ROOT / "bags" / "validation", help="bag directory")
     ap.add_argument("--jobs", type=int, default=2, help="runs simulated at the same time")
     ap.add_argument("--only", nargs="+", choices=list(RUNS), default=list(RUNS), help="the runs --simulate records")
-    ap.add_argument("--partial", action="store_true", help="write the page without the preset runs that are "
-                    "missing (the page names them as not recorded)")
+    ap.add_argument("--partial", action="store_true", help="write the page without the optional runs that are "
+                    "missing (presets, CoM free; the page names them as not recorded)")
     ap.add_argument("--bags", action="store_true", help="--simulate records full bags with fatigue-dhm simulate "
                     "(default: the measures' arrays by the in-process loop, several times faster)")
     args = ap.parse_args(argv)
@@ -723,7 +724,7 @@ def main(argv=None) -> int:
     required = [name for name in missing if name not in OPTIONAL_RUNS or not args.partial]
     if required:
         print(f"no page: runs missing in {args.runs}: {', '.join(required)} (record them with --simulate --only"
-              + ("" if args.partial else "; --partial writes the page without missing preset runs") + ")")
+              + ("" if args.partial else "; --partial writes the page without missing optional runs") + ")")
         return 1
     fuller = [name for name in RUNS if name.startswith("fuller_") and name not in missing]
     with ProcessPoolExecutor(args.jobs) as pool:       # the kinematics of every step: a minute a run
