@@ -37,7 +37,7 @@ import numpy as np  # noqa: E402
 import pinocchio as pin  # noqa: E402
 
 from fatigue_dhm_ros.core.model import names  # noqa: E402
-from fatigue_dhm_ros.core.model.contacts import SoleGeometry  # noqa: E402
+from fatigue_dhm_ros.core.model.contacts import build_contacts  # noqa: E402
 from fatigue_dhm_ros.core.runtime.loop import Loop  # noqa: E402
 from fatigue_dhm_ros.core.runtime.scenario import Scenario  # noqa: E402
 from fatigue_dhm_ros.core.simulation.physics import Physics, PhysicsConfig  # noqa: E402
@@ -114,7 +114,7 @@ class MujocoContender:
         spec.option.cone = mujoco.mjtCone.mjCONE_PYRAMIDAL
         spec.worldbody.first_body().add_freejoint()
         spec.worldbody.add_geom(type=mujoco.mjtGeom.mjGEOM_PLANE, size=[5, 5, 0.1], friction=[friction, 0.005, 1e-4])
-        for cid in SoleGeometry(human.model, q0).corner_ids:   # each corner frame is a URDF link: a body
+        for cid in build_contacts("sole_corners", human.model, q0).corner_ids:   # each corner frame: a URDF link
             spec.body(human.model.frames[cid].name).add_geom(
                 type=mujoco.mjtGeom.mjGEOM_SPHERE, size=[0.001, 0, 0], friction=[friction, 0.005, 1e-4])
         # PD at 10 rad/s on each joint's own inertia (diagonal of M at q0, the same URDF's)
