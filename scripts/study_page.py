@@ -143,8 +143,8 @@ def page(study: Path, load: str, measure_steps: int) -> str:
         f"- **Measured:** {minutes(info['elapsed_s'])} wall on {info['workers']} local workers, "
         f"Ray start-up {info['ray_init_s']:.1f} s; {len(runs)} runs, {steps:,} control steps "
         f"(longest run {longest:,}); the runs' wall times add up to {info['run_wall_s_sum']:.0f} s. The machine "
-        f"was shared during the study (load average {load}), so the wall time is several times what an idle "
-        "machine needs.",
+        f"was shared during the study (load average {load}), so the wall time is longer than an idle "
+        "machine needs (the projection below).",
         f"- **CPU per step**, measured by this script in one process ({measure_steps} steps of the base "
         f"scenario): {1e3 * per_step:.2f} ms, so the study is about {cpu_total / 60:.0f} CPU-minutes.",
         "- **Projection** (CPU per step × steps, over the workers, never below the longest run, plus Ray's "
