@@ -30,6 +30,7 @@ from fatigue_dhm_ros.threads import single_threaded_blas  # noqa: E402
 
 single_threaded_blas()   # before numpy: one BLAS thread, as the study's workers
 
+from fatigue_dhm_ros.core.control.task_plan import stop_unit  # noqa: E402
 from fatigue_dhm_ros.core.runtime.loop import Loop  # noqa: E402
 from fatigue_dhm_ros.core.runtime.scenario import Scenario  # noqa: E402
 
@@ -65,10 +66,7 @@ def limiting_units(runs: list[dict]) -> Counter:
     out: Counter = Counter()
     for r in runs:
         reason = (r.get("stop") or {}).get("reason") or ""
-        if "limiting unit" in reason:
-            out[reason.split("limiting unit", 1)[1].strip(" )")] += 1
-        else:
-            out["(no stop: censored)" if not reason else reason.split(":")[0]] += 1
+        out[stop_unit(reason) or ("(no stop: censored)" if not reason else reason.split(":")[0])] += 1
     return out
 
 

@@ -210,8 +210,8 @@ def test_a_study_grid_of_target_heights_is_read_as_heights(tmp_path):
 def test_the_verdict_names_the_unit_whose_exertion_set_the_stops():
     """The study verdict names the muscle-group unit the exertion stops name (parsed from the stop
     reason task_plan writes), not the coordinate with the least capacity, when runs stopped that way."""
-    from fatigue_dhm_ros.core.control.task_plan import StopCriterion
-    from fatigue_dhm_ros.tools.report_verdict import stop_unit, study_verdict
+    from fatigue_dhm_ros.core.control.task_plan import StopCriterion, stop_unit
+    from fatigue_dhm_ros.tools.report_verdict import study_verdict
 
     rule = StopCriterion(criterion="exertion")
     units = ("upper_trapezius_r", "deltoid_ant_mid_r")

@@ -610,6 +610,7 @@ def _capable_section(rep: Mapping[str, Any], doc: Mapping[str, Any], tmp: Path) 
 def report_study_dir(study: Path, tmp: Path, at: float | None = None) -> str:
     """The report of a study directory of ``fatigue-dhm study`` (docs/reference/study-format.md, format 1)."""
     from ..core.analysis.indicators import human_from_params
+    from ..core.control.task_plan import stop_unit
     from ..study.ergonomics import assess_study, bands
     from .capable import capable_report
 
@@ -619,7 +620,7 @@ def report_study_dir(study: Path, tmp: Path, at: float | None = None) -> str:
     rep = capable_report(study, at)
     limiting = [u for u in (_limiting_of(r["run"]) for r in runs) if u is not None]
     end_levels = [int(r["assessment"]["windows"]["max"][-1]["rula"]["action_level"]) for r in runs]
-    stop_units = [u for u in (rv.stop_unit((r["result"].get("stop") or {}).get("reason")) for r in runs) if u]
+    stop_units = [u for u in (stop_unit((r["result"].get("stop") or {}).get("reason")) for r in runs) if u]
     first = sorted(rep["stops"], key=lambda x: (x["time_s"], not x["stopped"]))[0]["run"]
     worst = next((r for r in runs if r["result"]["id"] == first), runs[0])
     w = worst["run"]

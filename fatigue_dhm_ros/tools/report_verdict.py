@@ -163,13 +163,6 @@ def _threshold(th: Mapping[str, Any], longest: float) -> str:
     return f"{minutes(th['time_s'])} (95 % CI {lo} to {hi})"
 
 
-def stop_unit(reason: str | None) -> str | None:
-    """The muscle-group unit an exertion stop names (``… (limiting unit U)``, core/control/task_plan.py)."""
-    if not reason or "limiting unit" not in reason:
-        return None
-    return reason.split("limiting unit", 1)[1].strip(" )") or None
-
-
 def study_verdict(capable: Mapping[str, Any], end_levels: Sequence[int],
                   limiting: Sequence[tuple[str, str]], stop_units: Sequence[str] = ()) -> list[str]:
     """``capable``: core/analysis/capable.py's summary; ``end_levels``: each run's RULA action level in

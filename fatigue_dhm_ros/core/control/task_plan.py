@@ -152,7 +152,18 @@ class StopCriterion:
         i = int(limiting)
         unit = unit_names[i] if 0 <= i < len(unit_names) else f"unit {i}"
         return (f"exertion: the Borg CR-10 proxy reached {borg:.2f} >= {self.threshold:g} at step {step} "
-                f"(limiting unit {unit})")
+                f"({LIMITING_UNIT} {unit})")
+
+
+LIMITING_UNIT = "limiting unit"
+"""What an exertion stop reason puts before the unit that set it (:meth:`StopCriterion.exertion_reason`)."""
+
+
+def stop_unit(reason: str | None) -> str | None:
+    """The muscle-group unit an exertion stop ``reason`` names, None for any other reason."""
+    if not reason or LIMITING_UNIT not in reason:
+        return None
+    return reason.split(LIMITING_UNIT, 1)[1].strip(" )") or None
 
 
 @dataclass(frozen=True)
